@@ -2,6 +2,7 @@
 // Times are per sample / per fragment (items_per_second -> ns = 1e9 / rate).
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -110,6 +111,53 @@ void BM_SampleCube(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * kN);
 }
+
+// The texel fetch of one bilinear cube lookup alone (two row pairs per lane), as
+// lane::gatherPair (two 64-bit gathers per row) against lane::windowPairs (row loads
+// and permutes, gathers as fallback): packets of 4x2 pixels at `rho` texels per pixel
+// (arg / 100), rotated by a random angle, at random places on a 512 face level.
+template <bool kWindow>
+void BM_CubeTexelPairs(benchmark::State& state) {
+  using I = lane::IntOf<vfloat>;
+  const CubeMap& c = sky();
+  const float rho = float(state.range(0)) / 100.f;
+  const int n = c.size(0), stride = c.rowStride(0);
+  constexpr int kPackets = kN / 8;
+  std::vector<int32_t> xs(kN), ys(kN);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> pos(8.f, float(n) - 8.f), ang(0.f, 6.2831853f);
+  for (int k = 0; k < kPackets; ++k) {
+    const float x = pos(rng), y = pos(rng), a = ang(rng), ca = std::cos(a) * rho, sa = std::sin(a) * rho;
+    for (int lane = 0; lane < 8; ++lane) {
+      const float lx = float(2 * (lane / 4) + (lane & 1)), ly = float((lane >> 1) & 1);
+      xs[size_t(8 * k + lane)] = int32_t(std::floor(x + ca * lx - sa * ly));
+      ys[size_t(8 * k + lane)] = int32_t(std::floor(y + sa * lx + ca * ly));
+    }
+  }
+  const int32_t* p = c.texels() + c.offsetTable()[0];
+  int64_t windows = 0;
+  for (auto _ : state) {
+    I acc(0);
+    for (int k = 0; k < kPackets; ++k) {
+      const I x0 = I::load_unaligned(&xs[size_t(8 * k)]), y0 = I::load_unaligned(&ys[size_t(8 * k)]);
+      I q00, q10, q01, q11;
+      bool done = false;
+      if constexpr (kWindow) done = lane::windowPairs(p, stride, x0, y0, q00, q10, q01, q11);
+      windows += done;
+      if (!done) {
+        const I base = y0 * I(stride) + x0;
+        lane::gatherPair(p, base, q00, q10);
+        lane::gatherPair(p, base + I(stride), q01, q11);
+      }
+      acc ^= q00 ^ q10 ^ q01 ^ q11;
+    }
+    benchmark::DoNotOptimize(acc);
+  }
+  state.SetItemsProcessed(state.iterations() * kN);
+  state.counters["window_share"] = double(windows) / double(state.iterations() * kPackets);
+}
+BENCHMARK_TEMPLATE(BM_CubeTexelPairs, false)->Arg(40)->Arg(100)->Arg(200);
+BENCHMARK_TEMPLATE(BM_CubeTexelPairs, true)->Arg(40)->Arg(100)->Arg(200);
 
 void BM_CubeMipBuild512(benchmark::State& state) {
   CubeMap c = makeDesertSkyCube(512);

@@ -1,6 +1,7 @@
 // Tests of cube maps: face selection, (s, t), LOD, borders, seamless filtering.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -327,4 +328,93 @@ TEST(CubeMap, DesertSkyIsDeterministicAndBrighterUp) {
   // the sun is the brightest spot
   const glm::vec3 sun(kDesertSunDirection[0], kDesertSunDirection[1], kDesertSunDirection[2]);
   EXPECT_GT(lookup(a, Filter::Nearest, sun).g, 0.9f);
+}
+
+// ---- per-face lookups (the sky box's fast path) --------------------------------
+
+TEST(CubeMap, FaceSTInvertsFaceDirection) {
+  for (int f = 0; f < 6; ++f)
+    for (float s : {0.f, 0.1f, 0.5f, 0.93f, 1.f})
+      for (float t : {0.f, 0.37f, 0.5f, 1.f}) {
+        const glm::vec3 d = cubeFaceDirection(f, s, t);
+        for (float scale : {1.f, 500.f, 1e-3f}) {
+          const glm::vec2 st = cubeFaceST(f, d * scale);
+          EXPECT_NEAR(st.x, s, 1e-6f) << "face " << f;
+          EXPECT_NEAR(st.y, t, 1e-6f) << "face " << f;
+        }
+        // and on its own face it is the GL table's (s, t)
+        const RefCoord r = refFace(d.x, d.y, d.z);
+        if (r.face == f) {
+          EXPECT_NEAR(cubeFaceST(f, d).x, r.s, 1e-6);
+          EXPECT_NEAR(cubeFaceST(f, d).y, r.t, 1e-6);
+        }
+      }
+}
+
+// sampleCubeFace on a direction's own face, with the derivatives of (s, t), is
+// sampleCube with the direction's derivatives (all filters, all LODs).
+TEST(CubeMap, FaceLookupMatchesTheDirectionLookup) {
+  const CubeMap sky = makeDesertSkyCube(128);
+  std::mt19937 rng(77);
+  std::normal_distribution<float> g(0.f, 1.f);
+  std::uniform_real_distribution<float> scale(0.f, 6.f);
+  float worst = 0.f;
+  for (Filter filter : {Filter::Nearest, Filter::Bilinear, Filter::Trilinear}) {
+    Sampler smp;
+    smp.filter = filter;
+    for (int n = 0; n < 4000; ++n) {
+      const glm::vec3 d(g(rng), g(rng), g(rng));
+      const float k = std::exp2(scale(rng)) / 512.f;
+      const glm::vec3 dx = k * glm::vec3(g(rng), g(rng), g(rng)), dy = k * glm::vec3(g(rng), g(rng), g(rng));
+      const RefCoord r = refFace(d.x, d.y, d.z);
+      // (s, t) and their derivatives on that face, by central differences of the
+      // projective map (exact to rounding for these small steps: checked loosely)
+      const glm::vec2 st = cubeFaceST(r.face, d);
+      const float h = 1e-3f;
+      const glm::vec2 sx = (cubeFaceST(r.face, d + h * dx) - cubeFaceST(r.face, d - h * dx)) / (2.f * h);
+      const glm::vec2 sy = (cubeFaceST(r.face, d + h * dy) - cubeFaceST(r.face, d - h * dy)) / (2.f * h);
+      const Rgba<float> a = sampleCubeFace(sky, smp, r.face, st.x, st.y, sx.x, sx.y, sy.x, sy.y);
+      const Rgba<float> b =
+          sampleCube(sky, smp, Vec3<float>(d.x, d.y, d.z), Vec3<float>(dx.x, dx.y, dx.z), Vec3<float>(dy.x, dy.y, dy.z));
+      worst = std::max({worst, std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b), std::abs(a.a - b.a)});
+    }
+  }
+  // the finite differences move the LOD by ~1e-3 at most: a trilinear weight change
+  // of that order times a texel difference
+  EXPECT_LT(worst, 2e-3f);
+}
+
+// lane::windowPairs (row loads and permutes) returns exactly what gatherPair does,
+// whenever it accepts a packet, and accepts every packet of small span.
+TEST(CubeMap, WindowPairsEqualGatheredPairs) {
+  using I = lane::IntOf<vfloat>;
+  if constexpr (lanes::kWidth == 8) {
+    const CubeMap sky = makeDesertSkyCube(64);
+    const int stride = sky.rowStride(0), n = sky.size(0);
+    const int32_t* p = sky.texels() + sky.offsetTable()[5 * kMaxLevels];  // last face: the buffer's end
+    std::mt19937 rng(3);
+    std::uniform_int_distribution<int> pos(0, n), off(0, 8);
+    int accepted = 0;
+    for (int k = 0; k < 20000; ++k) {
+      alignas(32) int32_t x[8], y[8];
+      const int bx = pos(rng), by = pos(rng), wx = off(rng), wy = off(rng) / 2;
+      for (int l = 0; l < 8; ++l) {
+        x[l] = std::min(n, bx + std::uniform_int_distribution<int>(0, wx)(rng));
+        y[l] = std::min(n, by + std::uniform_int_distribution<int>(0, wy)(rng));
+      }
+      const I x0 = I::load_aligned(x), y0 = I::load_aligned(y);
+      I w00, w10, w01, w11, g00, g10, g01, g11;
+      const bool ok = lane::windowPairs(p, stride, x0, y0, w00, w10, w01, w11);
+      const int spanX = *std::max_element(x, x + 8) - *std::min_element(x, x + 8);
+      const int spanY = *std::max_element(y, y + 8) - *std::min_element(y, y + 8);
+      EXPECT_EQ(ok, spanX <= 6 && spanY <= 2);
+      if (!ok) continue;
+      ++accepted;
+      const I base = y0 * I(stride) + x0;
+      lane::gatherPair(p, base, g00, g10);
+      lane::gatherPair(p, base + I(stride), g01, g11);
+      EXPECT_TRUE(xsimd::all(w00 == g00 && w10 == g10 && w01 == g01 && w11 == g11)) << "packet " << k;
+    }
+    EXPECT_GT(accepted, 1000);
+  }
 }

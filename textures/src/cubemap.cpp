@@ -24,6 +24,20 @@ glm::vec3 cubeFaceDirection(int face, float s, float t) {
   }
 }
 
+glm::vec2 cubeFaceST(int face, glm::vec3 d) {
+  float sc, tc, ma;
+  switch (face) {
+    case kPX: sc = -d.z, tc = -d.y, ma = d.x; break;
+    case kNX: sc = d.z, tc = -d.y, ma = -d.x; break;
+    case kPY: sc = d.x, tc = d.z, ma = d.y; break;
+    case kNY: sc = d.x, tc = -d.z, ma = -d.y; break;
+    case kPZ: sc = d.x, tc = -d.y, ma = d.z; break;
+    default: sc = -d.x, tc = -d.y, ma = -d.z; break;
+  }
+  const float inv = 0.5f / std::abs(ma);
+  return {sc * inv + 0.5f, tc * inv + 0.5f};
+}
+
 namespace {
 
 /// Face and texel (nearest) of a direction, in double precision.
@@ -66,7 +80,8 @@ CubeMap::CubeMap(int size, bool mipmaps) {
     size_[l] = size_[levels_ - 1];
     for (int f = 0; f < 6; ++f) offset_[f * kMaxLevels + l] = offset_[f * kMaxLevels + levels_ - 1];
   }
-  data_.assign(size_t(off), packRgba8(0, 0, 0, 255));
+  // + 8: lane::windowPairs loads 8 texels from a footprint's first column
+  data_.assign(size_t(off) + 8, packRgba8(0, 0, 0, 255));
 
   // border tables: each border texel's centre, on the face plane extended by one texel,
   // projected back onto the cube lands on the nearest texel of the neighbouring face

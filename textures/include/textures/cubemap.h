@@ -45,12 +45,14 @@
 // with lambda from the derivatives of the face coordinates (cubeLambda below).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <string>
 #include <type_traits>
 #include <vector>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "textures/gather.h"
@@ -127,6 +129,11 @@ void saveCubeMap(const CubeMap& cube, int level, const std::string& directory);
 
 /// Direction (not normalized, major component +-1) of face coordinates (s, t).
 glm::vec3 cubeFaceDirection(int face, float s, float t);
+/// Face coordinates (s, t) of direction d on the given face, by that face's row of the
+/// table: (sc / |ma| + 1) / 2 with sc, tc, ma of that face, whether or not it is d's
+/// major-axis face (the inverse of cubeFaceDirection). d's component along the face
+/// axis must not be 0.
+glm::vec2 cubeFaceST(int face, glm::vec3 d);
 
 /// Face selection of a direction: face index (as F), s, t, and the selected sc, tc
 /// and |ma| (unnormalized), per the table in the header comment.
@@ -192,11 +199,13 @@ namespace detail {
 /// Bilinear lookup on a bordered face level, in byte units. `level` is per lane
 /// (lane::IntOf<F>: sizes and offsets gathered from the tables) or one int for the
 /// whole packet (the level's size is then a constant).
-template <class F, class Level>
-inline Texel4<F> cubeBilinearAt(const CubeMap& c, const lane::IntOf<F>& face, F s, F t, const Level& level) {
+template <class F, class Face, class Level>
+inline Texel4<F> cubeBilinearAt(const CubeMap& c, const Face& face, F s, F t, const Level& level) {
   using I = lane::IntOf<F>;
+  constexpr bool kUniformLevel = std::is_same_v<Level, int>;
+  constexpr bool kUniformFace = std::is_same_v<Face, int>;
   I n;
-  if constexpr (std::is_same_v<Level, int>)
+  if constexpr (kUniformLevel)
     n = I(c.size(level));
   else
     n = lane::gather(c.sizeTable(), level);
@@ -206,13 +215,24 @@ inline Texel4<F> cubeBilinearAt(const CubeMap& c, const lane::IntOf<F>& face, F 
   const F x = lanes::fma(s, nf, F(0.5f)), y = lanes::fma(t, nf, F(0.5f));
   const F x0 = lane::clampIndex(lanes::floor(x), nf), y0 = lane::clampIndex(lanes::floor(y), nf);
   const F fx = lanes::clamp(x - x0, F(0.f), F(1.f)), fy = lanes::clamp(y - y0, F(0.f), F(1.f));
-  const I base = lane::gather(c.offsetTable(), face * kMaxLevels + I(level)) + lane::toIndex(y0) * stride +
-                 lane::toIndex(x0);
+  I origin;
+  if constexpr (kUniformFace && kUniformLevel)
+    origin = I(c.offsetTable()[face * kMaxLevels + level]);
+  else
+    origin = lane::gather(c.offsetTable(), I(face) * kMaxLevels + I(level));
+  const I base = origin + lane::toIndex(y0) * stride + lane::toIndex(x0);
   const int32_t* p = c.texels();
-  // The bordered layout keeps x0 + 1 next to x0, so each row is one texel pair.
   I q00, q10, q01, q11;
-  lane::gatherPair(p, base, q00, q10);
-  lane::gatherPair(p, base + stride, q01, q11);
+  // one face and level: a coherent packet reads one window of rows (no gathers)
+  bool done = false;
+  if constexpr (kUniformFace && kUniformLevel)
+    done = lane::windowPairs(p + c.offsetTable()[face * kMaxLevels + level], c.rowStride(level),
+                             lane::toIndex(x0), lane::toIndex(y0), q00, q10, q01, q11);
+  // The bordered layout keeps x0 + 1 next to x0, so each row is one texel pair.
+  if (!done) {
+    lane::gatherPair(p, base, q00, q10);
+    lane::gatherPair(p, base + stride, q01, q11);
+  }
   const auto unpack = [](const auto& q) {
     return Texel4<F>{lane::byteOf<F, 0>(q), lane::byteOf<F, 1>(q), lane::byteOf<F, 2>(q), lane::byteOf<F, 3>(q)};
   };
@@ -221,43 +241,59 @@ inline Texel4<F> cubeBilinearAt(const CubeMap& c, const lane::IntOf<F>& face, F 
 
 }  // namespace detail
 
-/// Cube lookup at an explicit level of detail (Trilinear only uses it).
-template <class F>
-inline lanes::Rgba<F> sampleCubeLod(const CubeMap& c, const Sampler& smp, const lanes::Vec3<F>& dir, F lod) {
+namespace detail {
+
+/// The filters on face coordinates: face per lane (lane::IntOf<F>) or one for the
+/// packet (int), (s, t) on that face, lod for Trilinear.
+template <class F, class Face>
+inline lanes::Rgba<F> sampleCubeAt(const CubeMap& c, const Sampler& smp, const Face& face, const CubeCoord<F>& cc,
+                                   F lod) {
   using I = lane::IntOf<F>;
-  const CubeCoord<F> cc = cubeFaceCoord(dir);
-  const I face = lane::toIndex(lane::clampIndex(cc.face, F(5.f)));
   if (smp.filter == Filter::Nearest) {
     const int n = c.size(0);
     const F nf = F(float(n));
     const I i = lane::toIndex(lane::clampIndex(lanes::floor(cc.s * nf), nf - F(1.f)));
     const I j = lane::toIndex(lane::clampIndex(lanes::floor(cc.t * nf), nf - F(1.f)));
-    const I idx = lane::gather(c.offsetTable(), face * kMaxLevels) + (j + 1) * (n + 2) + (i + 1);
+    I origin;
+    if constexpr (std::is_same_v<Face, int>)
+      origin = I(c.offsetTable()[face * kMaxLevels]);
+    else
+      origin = lane::gather(c.offsetTable(), face * kMaxLevels);
+    const I idx = origin + (j + 1) * (n + 2) + (i + 1);
     const auto q = lane::gather(c.texels(), idx);
     const F k = F(255.f);
     return {lane::byteOf<F, 0>(q) / k, lane::byteOf<F, 1>(q) / k, lane::byteOf<F, 2>(q) / k,
             lane::byteOf<F, 3>(q) / k};
   }
   if (smp.filter == Filter::Bilinear)
-    return detail::toRgba<Format::Rgba8, F>(detail::cubeBilinearAt<F>(c, face, cc.s, cc.t, 0));
+    return toRgba<Format::Rgba8, F>(cubeBilinearAt<F>(c, face, cc.s, cc.t, 0));
   const F maxL = F(std::min(float(c.levels() - 1), std::max(smp.maxLod, 0.f)));
   const F lam = lanes::clamp(lod, F(0.f), maxL);
   const F l0 = lanes::floor(lam);
   const F f = lam - l0;
   int lvl;
-  if (detail::uniformLevel(l0, lvl)) {
+  if (uniformLevel(l0, lvl)) {
     // common case: one level pair for the whole packet, no table gathers
-    const detail::Texel4<F> a = detail::cubeBilinearAt<F>(c, face, cc.s, cc.t, lvl);
-    if (lanes::none(f > F(0.f))) return detail::toRgba<Format::Rgba8, F>(a);
+    const Texel4<F> a = cubeBilinearAt<F>(c, face, cc.s, cc.t, lvl);
+    if (lanes::none(f > F(0.f))) return toRgba<Format::Rgba8, F>(a);
     const int lvl1 = std::min(lvl + 1, int(std::min(float(c.levels() - 1), std::max(smp.maxLod, 0.f))));
-    const detail::Texel4<F> b = detail::cubeBilinearAt<F>(c, face, cc.s, cc.t, lvl1);
-    return detail::toRgba<Format::Rgba8, F>(detail::lerp4(a, b, f));
+    const Texel4<F> b = cubeBilinearAt<F>(c, face, cc.s, cc.t, lvl1);
+    return toRgba<Format::Rgba8, F>(lerp4(a, b, f));
   }
-  const detail::Texel4<F> a = detail::cubeBilinearAt<F>(c, face, cc.s, cc.t, lane::toIndex(l0));
-  if (lanes::none(f > F(0.f))) return detail::toRgba<Format::Rgba8, F>(a);
-  const detail::Texel4<F> b =
-      detail::cubeBilinearAt<F>(c, face, cc.s, cc.t, lane::toIndex(lanes::min(l0 + F(1.f), maxL)));
-  return detail::toRgba<Format::Rgba8, F>(detail::lerp4(a, b, f));
+  const Texel4<F> a = cubeBilinearAt<F>(c, face, cc.s, cc.t, lane::toIndex(l0));
+  if (lanes::none(f > F(0.f))) return toRgba<Format::Rgba8, F>(a);
+  const Texel4<F> b = cubeBilinearAt<F>(c, face, cc.s, cc.t, lane::toIndex(lanes::min(l0 + F(1.f), maxL)));
+  return toRgba<Format::Rgba8, F>(lerp4(a, b, f));
+}
+
+}  // namespace detail
+
+/// Cube lookup at an explicit level of detail (Trilinear only uses it).
+template <class F>
+inline lanes::Rgba<F> sampleCubeLod(const CubeMap& c, const Sampler& smp, const lanes::Vec3<F>& dir, F lod) {
+  const CubeCoord<F> cc = cubeFaceCoord(dir);
+  const lane::IntOf<F> face = lane::toIndex(lane::clampIndex(cc.face, F(5.f)));
+  return detail::sampleCubeAt(c, smp, face, cc, lod);
 }
 
 /// Cube lookup with the LOD from the direction's screen-space derivatives.
@@ -269,6 +305,25 @@ inline lanes::Rgba<F> sampleCube(const CubeMap& c, const Sampler& smp, const lan
   const F rho2 = cubeRho2(c.size(0), dir, ddx, ddy);
   if (lanes::all(rho2 <= F(1.f))) return sampleCubeLod(c, smp, dir, F(0.f));
   return sampleCubeLod(c, smp, dir, F(0.5f) * lanes::log2(rho2));
+}
+
+/// Lookup on one given face at face coordinates (s, t), with their screen-space
+/// derivatives (sx, tx) = d(s, t)/dx and (sy, ty) = d(s, t)/dy for the LOD: for a
+/// direction whose major axis is that face, the same lookup as sampleCube (the LOD
+/// of cubeRho2 is the 2D texture LOD of (s, t)), without face selection and with one
+/// table offset for the packet. For geometry known to lie on one face's plane, such
+/// as each face of a sky box, where (s, t) interpolate linearly.
+template <class F>
+inline lanes::Rgba<F> sampleCubeFace(const CubeMap& c, const Sampler& smp, int face, F s, F t, F sx, F tx, F sy,
+                                     F ty) {
+  CubeCoord<F> cc{};
+  cc.s = s, cc.t = t;
+  face = std::clamp(face, 0, 5);
+  if (smp.filter != Filter::Trilinear) return detail::sampleCubeAt(c, smp, face, cc, F(0.f));
+  const F n2 = F(float(c.size(0)) * float(c.size(0)));
+  const F rho2 = n2 * lanes::max(sx * sx + tx * tx, sy * sy + ty * ty);
+  if (lanes::all(rho2 <= F(1.f))) return detail::sampleCubeAt(c, smp, face, cc, F(0.f));
+  return detail::sampleCubeAt(c, smp, face, cc, F(0.5f) * lanes::log2(rho2));
 }
 
 }  // namespace textures

@@ -84,6 +84,63 @@ inline void gatherPair(const int32_t* p, const xsimd::batch<int32_t, A>& i, xsim
   q1 = gather(p, i + 1);
 }
 
+/// The bilinear footprints of a packet from one window of rows instead of gathers:
+/// per lane the pairs q00 = p[y0 * stride + x0], q10 (x0 + 1) and q01, q11 (row
+/// y0 + 1), when the packet's x0 span at most 7 texels and its y0 at most 3 rows
+/// (magnified or near 1:1 lookups, the common case of a coherent packet): up to four
+/// row loads of 8 texels and in-register permutes. Returns false (nothing written)
+/// when the footprint is wider; the caller gathers then. p must be readable 8 texels
+/// past the last pair read. Scalars and other lane counts always return false.
+inline bool windowPairs(const int32_t*, int32_t, int32_t, int32_t, int32_t&, int32_t&, int32_t&, int32_t&) {
+  return false;
+}
+template <class A>
+inline bool windowPairs(const int32_t* p, int32_t stride, const xsimd::batch<int32_t, A>& x0,
+                        const xsimd::batch<int32_t, A>& y0, xsimd::batch<int32_t, A>& q00,
+                        xsimd::batch<int32_t, A>& q10, xsimd::batch<int32_t, A>& q01,
+                        xsimd::batch<int32_t, A>& q11) {
+#if defined(__AVX2__)
+  if constexpr (xsimd::batch<int32_t, A>::size == 8) {
+    // min / max over the lanes, in every lane
+    const auto all = [](__m256i v, auto op) {
+      v = op(v, _mm256_permute2x128_si256(v, v, 1));
+      v = op(v, _mm256_shuffle_epi32(v, _MM_SHUFFLE(1, 0, 3, 2)));
+      return op(v, _mm256_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1)));
+    };
+    const auto mn = [](__m256i a, __m256i b) { return _mm256_min_epi32(a, b); };
+    const auto mx = [](__m256i a, __m256i b) { return _mm256_max_epi32(a, b); };
+    const __m256i xs = x0, ys = y0;
+    const __m256i xmin = all(xs, mn), ymin = all(ys, mn);
+    const int spanX = _mm256_cvtsi256_si32(all(xs, mx)) - _mm256_cvtsi256_si32(xmin);
+    const int spanY = _mm256_cvtsi256_si32(all(ys, mx)) - _mm256_cvtsi256_si32(ymin);
+    if (spanX > 6 || spanY > 2) return false;
+    const __m256i i0 = _mm256_sub_epi32(xs, xmin), i1 = _mm256_add_epi32(i0, _mm256_set1_epi32(1));
+    const __m256i dy = _mm256_sub_epi32(ys, ymin);
+    const int32_t* row = p + ptrdiff_t(_mm256_cvtsi256_si32(ymin)) * stride + _mm256_cvtsi256_si32(xmin);
+    // row 0 feeds the upper pair only, row spanY + 1 the lower pair only
+    __m256i r = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row));
+    __m256i a00 = _mm256_permutevar8x32_epi32(r, i0), a10 = _mm256_permutevar8x32_epi32(r, i1);
+    __m256i a01 = a00, a11 = a10;  // overwritten: every lane has dy + 1 >= 1
+    for (int k = 1; k <= spanY + 1; ++k) {
+      r = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + ptrdiff_t(k) * stride));
+      const __m256i b0 = _mm256_permutevar8x32_epi32(r, i0), b1 = _mm256_permutevar8x32_epi32(r, i1);
+      const __m256i lower = _mm256_cmpeq_epi32(dy, _mm256_set1_epi32(k - 1));
+      a01 = _mm256_blendv_epi8(a01, b0, lower);
+      a11 = _mm256_blendv_epi8(a11, b1, lower);
+      if (k <= spanY) {
+        const __m256i upper = _mm256_cmpeq_epi32(dy, _mm256_set1_epi32(k));
+        a00 = _mm256_blendv_epi8(a00, b0, upper);
+        a10 = _mm256_blendv_epi8(a10, b1, upper);
+      }
+    }
+    q00 = a00, q10 = a10, q01 = a01, q11 = a11;
+    return true;
+  }
+#endif
+  (void)p, (void)stride, (void)x0, (void)y0, (void)q00, (void)q10, (void)q01, (void)q11;
+  return false;
+}
+
 /// Read p[i] per lane as F.
 template <class F>
 inline F gatherF(const float* p, int32_t i) { return F(p[i]); }
