@@ -17,6 +17,7 @@ using shading::EnvProgram;
 using shading::MeshVertex;
 using shading::PhongProgram;
 using shading::SkyboxProgram;
+using shading::SkyFaceProgram;
 
 constexpr float kGrey = 17.f / 255.f;  // 0x11
 
@@ -179,6 +180,39 @@ TEST(Skybox, SamplesTheNormalizedDirectionWithItsDerivatives) {
   EXPECT_NEAR(a.b, c.b, 1e-6f);
 }
 
+// The sky box's fast path: a box face drawn with SkyFaceProgram reads what
+// SkyboxProgram reads for the same point, with the LOD from the same derivatives.
+TEST(SkyFace, EqualsTheSkyboxOnEachBoxFace) {
+  const textures::CubeMap sky = textures::makeDesertSkyCube(64);
+  SkyboxProgram box;
+  box.sky = &sky;
+  SkyFaceProgram face;
+  face.sky = &sky;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(-499.f, 499.f), d(-3.f, 3.f);
+  float worst = 0.f;
+  for (int f = 0; f < 6; ++f) {
+    face.face = f;
+    const int axis = f / 2;
+    const float sign = (f & 1) ? -1.f : 1.f;
+    for (int n = 0; n < 500; ++n) {
+      glm::vec3 p(u(rng), u(rng), u(rng)), dx(d(rng), d(rng), d(rng)), dy(d(rng), d(rng), d(rng));
+      p[axis] = 500.f * sign, dx[axis] = 0.f, dy[axis] = 0.f;  // on the face's plane
+      const float v[3] = {p.x, p.y, p.z}, vx[3] = {dx.x, dx.y, dx.z}, vy[3] = {dy.x, dy.y, dy.z};
+      const auto a = box.fragment<float>(v, vx, vy);
+      // (s, t) are affine on the plane: their derivatives are exact differences
+      const glm::vec2 st = textures::cubeFaceST(f, p);
+      const glm::vec2 sx = textures::cubeFaceST(f, p + dx) - st, sy = textures::cubeFaceST(f, p + dy) - st;
+      const float fv[2] = {st.x, st.y}, fx[2] = {sx.x, sx.y}, fy[2] = {sy.x, sy.y};
+      const auto b = face.fragment<float>(fv, fx, fy);
+      worst = std::max({worst, std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
+      EXPECT_EQ(b.a, 1.f);
+    }
+  }
+  // rounding of (s, t) and of the LOD only: well below an 8-bit step
+  EXPECT_LT(worst, 5e-4f);
+}
+
 // ---- scalar against SIMD -------------------------------------------------------
 constexpr int W = lanes::kWidth;
 
@@ -224,10 +258,36 @@ TEST(EnvPrograms, ScalarAndSimdInstancesAgree) {
   SkyboxProgram box;
   box.sky = &sky;
   EXPECT_LE(maxLaneDifference(box, rng, 500.f, 5.f, 2000), 1e-5f);
+  SkyFaceProgram face;
+  face.sky = &sky;
+  for (int f = 0; f < 6; ++f) {
+    face.face = f;
+    EXPECT_LE(maxLaneDifference(face, rng, 1.f, 0.05f, 500), 1e-5f);
+  }
   PhongProgram phong;
   phong.colour = {1.f, 0.f, 0.f};
   phong.eye = {-10.f, 20.f, 30.f};
   EXPECT_LE(maxLaneDifference(phong, rng, 20.f, 0.f, 2000), 1e-5f);
+  phong.specularPow = shading::SpecularPow::Squaring;
+  EXPECT_LE(maxLaneDifference(phong, rng, 20.f, 0.f, 2000), 1e-5f);
+}
+
+// Repeated squaring for the exponent 30 (--fast-pow) against the double pow, in the
+// SIMD instance: measured 5.7e-7 relative at most (4 squarings and 3 products), well
+// below xsimd::pow's 7.5e-6 (next test).
+TEST(Phong, SquaringPowRelativeErrorIsSmall) {
+  double worst = 0.0;
+  for (int i = 0; i < (1 << 16); i += W) {
+    alignas(64) float x[W], y[W];
+    for (int l = 0; l < W; ++l) x[l] = float(i + l + 1) / float(1 << 16);
+    shading::specularPower(lanes::vfloat::load_aligned(x), 30.f, shading::SpecularPow::Squaring).store_aligned(y);
+    for (int l = 0; l < W; ++l) {
+      const double ref = std::pow(double(x[l]), 30.0);
+      if (ref > 1e-30) worst = std::max(worst, std::abs(y[l] - ref) / ref);
+    }
+  }
+  std::printf("max relative error of x^30 by squaring on (0, 1]: %.3g\n", worst);
+  EXPECT_LT(worst, 2e-6);
 }
 
 // The SIMD pow of the specular term against std::pow, over the whole input range:

@@ -85,7 +85,10 @@ void fillTexels(textures::CubeMap& cube, int face, int level, uint32_t value) {
 
 class EnvScene final : public Scene {
  public:
-  explicit EnvScene(const SceneOptions& o) : helpers_(o.helpers), filter_(parse_filter(o.filter)) {
+  explicit EnvScene(const SceneOptions& o)
+      : helpers_(o.helpers),
+        filter_(parse_filter(o.filter)),
+        specularPow_(o.fast_pow ? shading::SpecularPow::Squaring : shading::SpecularPow::Exact) {
     if (o.cube_size < 1 || o.cube_size > textures::kMaxTextureSize)
       throw std::runtime_error("env: cube_size " + std::to_string(o.cube_size) + " is out of range (1.." +
                                std::to_string(textures::kMaxTextureSize) + ")");
@@ -109,6 +112,14 @@ class EnvScene final : public Scene {
     load(torusKnotGeometry(10.f, 3.f, 100, 16), knot_);
     load(cylinderGeometry(5.f, 5.f, 20.f, 32), cylinder_);
     load(boxGeometry(1000.f, 1000.f, 1000.f), box_);
+    // the sky's per-face draws rely on BoxGeometry's order: faces +X, -X, +Y, -Y, +Z,
+    // -Z (the cube-face order), two triangles each
+    for (int face = 0; face < 6; ++face) {
+      glm::vec3 axis(0.f);
+      axis[face / 2] = (face & 1) ? -1.f : 1.f;
+      if (box_.indices.size() != 36 || box_.vertices[box_.indices[size_t(6 * face)]].normal != axis)
+        throw std::logic_error("env: BoxGeometry's face order is not the cube-face order");
+    }
     camera_.position = {-10.f, 20.f, 30.f};
     camera_.target = {0.f, 0.f, 0.f};
   }
@@ -191,27 +202,42 @@ class EnvScene final : public Scene {
     phong.model = glm::translate(glm::mat4(1.f), glm::vec3(15.f, 0.f, 0.f));
     phong.normalMatrix = normalMatrix(phong.model);
     phong.colour = colourFromHex(0xFF0000);
+    phong.specularPow = specularPow_;
     f.draw(r, phong, std::span(knot_.vertices), std::span(knot_.indices), solid);
     phong.model = glm::translate(glm::mat4(1.f), glm::vec3(-15.f, -5.f, 0.f));
     phong.normalMatrix = normalMatrix(phong.model);
     phong.colour = colourFromHex(0x00FF00);
     f.draw(r, phong, std::span(cylinder_.vertices), std::span(cylinder_.indices), solid);
     // sky box: seen from inside, depth-tested against what is there, never written
-    shading::SkyboxProgram sky;
-    sky.viewProj = vp;
-    sky.sky = &sky_;
-    sky.sampler.filter = filter_;
     // SCENES.md culls the box's front faces (it is seen from inside).
     raster::DrawState box;
     box.cull = cull(raster::CullMode::kFront);
     box.depth.test = true;
     box.depth.write = false;
-    f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices), box);
+    if (settings_.frame.reference) {
+      // the formula as written: normalize(worldPosition), face selection per sample
+      shading::SkyboxProgram sky;
+      sky.viewProj = vp;
+      sky.sky = &sky_;
+      sky.sampler.filter = filter_;
+      f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices), box);
+    } else {
+      // one draw per box face, each on its known cube face (SkyFaceProgram)
+      shading::SkyFaceProgram sky;
+      sky.viewProj = vp;
+      sky.sky = &sky_;
+      sky.sampler.filter = filter_;
+      for (int face = 0; face < 6; ++face) {
+        sky.face = face;
+        f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices).subspan(size_t(6 * face), 6), box);
+      }
+    }
     if (helpers_) helperLayer_.draw(r, f, vp);
   }
 
   bool helpers_;
   textures::Filter filter_ = textures::Filter::Trilinear;
+  shading::SpecularPow specularPow_ = shading::SpecularPow::Exact;
   EnvSkips skips_{};
   EnvFrameStats stats_{};
   Camera camera_;

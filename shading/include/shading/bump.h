@@ -13,9 +13,7 @@
 // Fragment: N = normalize(normalMap.rgb * 2 - 1), L, E normalized, H = normalize(L+E),
 //   colour = ambient * base + diffuse * max(0, N.L) * base + specular * max(0, N.H)^shininess,
 //   base = albedo(uv), alpha 1.
-// The exponent is std::pow / xsimd::pow (SpecularPow::Exact, the default); the opt-in
-// SpecularPow::Squaring uses repeated squaring for integral exponents (32 = 5 squarings,
-// max relative error measured in tests/shading_bump_test.cpp: a few float ulps).
+// The exponent: shading/power.h (exact pow by default, repeated squaring opt-in).
 #pragma once
 
 #include <cmath>
@@ -24,15 +22,13 @@
 #include <glm/mat4x4.hpp>
 #include <glm/geometric.hpp>
 
+#include "shading/power.h"
 #include "shading/vertex.h"
 #include "textures/lanes.h"
 #include "textures/sampler.h"
 #include "textures/texture2d.h"
 
 namespace shading {
-
-/// How the specular exponent is evaluated.
-enum class SpecularPow : uint8_t { Exact, Squaring };
 
 /// Uniforms of the bump programs, defaults as SCENES.md.
 struct BumpUniforms {
@@ -63,20 +59,6 @@ inline TangentFrame tangentFrame(const BumpUniforms& u, const glm::vec3& normal)
   const glm::vec3 n = glm::normalize(u.normalMatrix * normal);
   const glm::vec3 t = glm::normalize(glm::mat3(u.model) * u.tangent);
   return {t, glm::cross(n, t), n};
-}
-
-/// x^e: exact pow, or repeated squaring for integral e (SpecularPow::Squaring).
-template <class F>
-inline F specularPower(F x, float e, SpecularPow mode) {
-  if (mode == SpecularPow::Squaring && e >= 0.f && e <= 1024.f && e == std::floor(e)) {
-    F r = F(1.f), b = x;
-    for (unsigned k = unsigned(e); k; k >>= 1) {
-      if (k & 1u) r = r * b;
-      b = b * b;
-    }
-    return r;
-  }
-  return lanes::pow(x, F(e));
 }
 
 namespace detail {

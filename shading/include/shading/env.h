@@ -4,6 +4,9 @@
 //                       env = textureCube(envMap, reflect(I, N)), trilinear, seamless
 //   PhongProgram        the torus knot and the cylinder: per-fragment Blinn-Phong
 //   SkyboxProgram       the sky box: textureCube(sky, normalize(worldPosition))
+//   SkyFaceProgram      one face of the sky box, the same lookup on known face
+//                       coordinates (the scenes' fast path; SkyboxProgram is the
+//                       reference)
 //   EnvFeedbackProgram  EnvProgram's rasterization without colour: records which cube
 //                       faces and mip levels the sphere's fragments would read (the
 //                       env scene uses it to skip cube faces and mip levels)
@@ -14,7 +17,9 @@
 //                  so the cube LOD comes from exact derivatives), 3 lambert
 //   PhongProgram   0..2 world normal, 3..5 world position (no derivatives)
 //   SkyboxProgram  0..2 world position (with derivatives)
-// Phong's exponent is std::pow in the scalar instance and xsimd::pow in the SIMD one;
+//   SkyFaceProgram 0..1 face coordinates s, t (with derivatives)
+// Phong's exponent is shading/power.h's (by default std::pow in the scalar instance and
+// xsimd::pow in the SIMD one, repeated squaring with SpecularPow::Squaring);
 // the difference is measured in tests/shading_env_test.cpp (xsimd::pow(x, 30) on
 // (0, 1]: relative error 7.5e-6 at most, < 7e-7 absolute after the 0x11/255 weight).
 #pragma once
@@ -27,6 +32,7 @@
 #include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
 
+#include "shading/power.h"
 #include "shading/vertex.h"
 #include "textures/cubemap.h"
 #include "textures/lanes.h"
@@ -105,6 +111,7 @@ struct PhongProgram {
   glm::vec3 ambient{float(0x11) / 255.f};
   glm::vec3 specular{float(0x11) / 255.f};
   float shininess = 30.f;
+  SpecularPow specularPow = SpecularPow::Exact;  ///< shading/power.h
 
   void vertex(const Vertex& in, float clip[4], float* v) const {
     const glm::vec4 wp = model * glm::vec4(in.position, 1.f);
@@ -125,7 +132,7 @@ struct PhongProgram {
     const F lambert = lanes::max(zero, lanes::dot(n, l));
     const F nh = lanes::max(zero, lanes::dot(n, h));
     // pow(0, e) is 0 for e > 0; the select keeps that exact in the SIMD instance too
-    const F spec = lanes::select(nh > zero, lanes::pow(nh, F(shininess)), zero);
+    const F spec = lanes::select(nh > zero, specularPower(nh, shininess, specularPow), zero);
     const auto ch = [&](float c, float a, float s) { return F(a * c) + lambert * F(c) + F(s) * spec; };
     return {ch(colour.x, ambient.x, specular.x), ch(colour.y, ambient.y, specular.y),
             ch(colour.z, ambient.z, specular.z), F(1.f)};
@@ -172,6 +179,40 @@ struct SkyboxProgram {
       const lanes::Rgba<F> c = textures::sampleCube(*sky, sampler, p, px, py);
       return {c.r, c.g, c.b, F(1.f)};
     }
+  }
+};
+
+/// One face of the sky box, the fast form of SkyboxProgram: for the triangles of the
+/// box face whose outward axis is cube face `face` (a BoxGeometry centred at the
+/// origin: every point of that face has the face's axis as its major axis, ties on the
+/// edges aside), the direction's face is known and its face coordinates (s, t) are
+/// affine in the world position, so they are interpolated as varyings (exactly, by
+/// perspective-correct interpolation) and the lookup is textures::sampleCubeFace: no
+/// normalization, no face selection, the 2D LOD of (s, t). The same texels as
+/// SkyboxProgram up to rounding (tests/shading_env_test.cpp); on an edge the
+/// neighbouring face is read at its border, which the seamless border makes equal.
+struct SkyFaceProgram {
+  using Vertex = MeshVertex;
+  static constexpr int kVaryings = 2;     // s, t on face `face`
+  static constexpr int kDerivatives = 2;  // s, t
+
+  int face = 0;
+  glm::mat4 model{1.f};
+  glm::mat4 viewProj{1.f};
+  const textures::CubeMap* sky = nullptr;
+  textures::Sampler sampler{};
+
+  void vertex(const Vertex& in, float clip[4], float* v) const {
+    const glm::vec4 wp = model * glm::vec4(in.position, 1.f);
+    detail::writeClip(viewProj * wp, clip);
+    const glm::vec2 st = textures::cubeFaceST(face, glm::vec3(wp));
+    v[0] = st.x, v[1] = st.y;
+  }
+
+  template <class F>
+  lanes::Rgba<F> fragment(const F* v, const F* dvdx, const F* dvdy) const {
+    const lanes::Rgba<F> c = textures::sampleCubeFace(*sky, sampler, face, v[0], v[1], dvdx[0], dvdx[1], dvdy[0], dvdy[1]);
+    return {c.r, c.g, c.b, F(1.f)};
   }
 };
 
