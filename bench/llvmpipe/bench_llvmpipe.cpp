@@ -1,0 +1,836 @@
+// bench_llvmpipe: the scenes of SCENES.md rendered by Mesa's llvmpipe (OpenGL ES 3.0
+// through EGL's surfaceless platform, into an RGBA8 + 24-bit depth FBO) and by the
+// project's raster::Renderer, on the same number of threads; both are timed and their
+// images compared.
+//
+// What is timed: a whole frame, from its start to a finished framebuffer. GL: the
+// draws of the frame (for env: the six cube faces rendered into a GL_TEXTURE_CUBE_MAP,
+// glGenerateMipmap, then the main view) followed by glFinish(). Ours: Scene::render,
+// as raster-render times it. Frame i of the timed run is at time t + i/60, after
+// `--warmup` untimed frames at t; median, min and max in milliseconds are reported.
+// llvmpipe's worker count is LP_NUM_THREADS (set from --threads before EGL is
+// touched); llvmpipe's vertex processing and binning run on the calling thread on top
+// of its LP_NUM_THREADS rasterizer threads.
+//
+// What is compared: one more frame at exactly t from each renderer (GL rows read
+// bottom-up and flipped to top-down), with scenes::compare_images. The GL side
+// renders the same geometry (the project's generators), the same matrices (the
+// project's cameras), the same texels (the project's procedural textures and their
+// mip levels uploaded level by level) with GLSL ES versions of the project's programs
+// (shading/*.h); the per-frame env cube map is mip-mapped by glGenerateMipmap, as
+// three.js does. Output: one JSON line per scene on stdout.
+#include <tbb/info.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gl_context.h"
+#include "raster/fixed_point.h"
+#include "scenes/camera.h"
+#include "scenes/compare.h"
+#include "scenes/geometry.h"
+#include "scenes/helpers.h"
+#include "scenes/output.h"
+#include "scenes/quality.h"
+#include "scenes/scene.h"
+#include "shading/basic.h"
+#include "shading/bump.h"
+#include "shading/env.h"
+#include "textures/procedural.h"
+
+namespace {
+
+using glbench::GlName;
+using glbench::GlUnavailable;
+
+struct Options {
+  std::vector<std::string> scenes{"all"};
+  int width = 1920;
+  int height = 1080;
+  double time = 0.0;  // raster-render's default
+  int threads = 0;
+  int frames = 30;
+  int warmup = 3;
+  int cube_size = 512;
+  bool no_helpers = false;
+  bool float_sampling = false;
+  std::string out_dir;
+};
+
+// ---------------------------------------------------------------------------------
+// GLSL ES 3.00 versions of the project's programs (shading/toon.h, bump.h, env.h,
+// basic.h). Attributes: 0 position, 1 normal (or line colour), 2 uv.
+// ---------------------------------------------------------------------------------
+
+const std::string kVersion = "#version 300 es\nprecision highp float;\n";
+const std::string kFragmentHeader =
+    kVersion + "precision highp sampler2D;\nprecision highp samplerCube;\nout vec4 fragColor;\n";
+
+const char* const kLinesVertex = R"(
+uniform mat4 mvp;
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 colour;
+out vec3 vColour;
+void main() {
+  vColour = colour;
+  gl_Position = mvp * vec4(position, 1.0);
+})";
+const char* const kLinesFragment = R"(
+in vec3 vColour;
+void main() { fragColor = vec4(vColour, 1.0); })";
+
+const char* const kToonVertex = R"(
+uniform mat4 mvp;
+uniform mat3 normalMatrix;
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+out vec3 vNormal;
+void main() {
+  vNormal = normalMatrix * normal;
+  gl_Position = mvp * vec4(position, 1.0);
+})";
+const char* const kToonFragment = R"(
+uniform vec3 lightDirection;
+in vec3 vNormal;
+void main() {
+  float d = dot(normalize(vNormal), lightDirection);
+  vec3 c = d > 0.8 ? vec3(0.8, 0.8, 1.0) : d > 0.6 ? vec3(0.3, 0.3, 0.6) : d > 0.3 ? vec3(0.2, 0.2, 0.4)
+                                                                               : vec3(0.1, 0.1, 0.2);
+  fragColor = vec4(c, 1.0);
+})";
+
+// bump: the texture-mapping vertex stage is the first half of the lit one
+const char* const kBumpVertex = R"(
+uniform mat4 model;
+uniform mat3 normalMatrix;
+uniform mat4 viewProj;
+uniform vec3 cameraPosition;
+uniform vec3 lightPosition;
+uniform vec3 tangent;
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+layout(location = 2) in vec2 uv;
+out vec2 vUv;
+#ifdef LIT
+out vec3 vLight;
+out vec3 vEye;
+#endif
+void main() {
+  vec4 wp = model * vec4(position, 1.0);
+  gl_Position = viewProj * wp;
+  vUv = uv;
+#ifdef LIT
+  // tangent frame, world space; a world vector w goes to tangent space as (w.t, w.b, w.n)
+  vec3 n = normalize(normalMatrix * normal);
+  vec3 t = normalize(mat3(model) * tangent);
+  vec3 b = cross(n, t);
+  vec3 l = lightPosition - wp.xyz;
+  vec3 e = cameraPosition - wp.xyz;
+  vLight = vec3(dot(l, t), dot(l, b), dot(l, n));
+  vEye = vec3(dot(e, t), dot(e, b), dot(e, n));
+#endif
+})";
+const char* const kTextureMapFragment = R"(
+uniform sampler2D albedo;
+in vec2 vUv;
+void main() { fragColor = vec4(texture(albedo, vUv).rgb, 1.0); })";
+// Parallax reads every texture with the derivatives of the interpolated uv, as the
+// project's ParallaxProgram does (texture(albedo, uv') would differentiate uv' and
+// blur the brick edges, where the height steps).
+const char* const kLitFragment = R"(
+uniform sampler2D albedo;
+uniform sampler2D normalMap;
+uniform sampler2D heightMap;
+uniform float ambient;
+uniform vec3 diffuse;
+uniform vec3 specular;
+uniform float shininess;
+uniform float parallaxScale;
+uniform float parallaxBias;
+in vec2 vUv;
+in vec3 vLight;
+in vec3 vEye;
+void main() {
+#ifdef PARALLAX
+  vec2 dx = dFdx(vUv), dy = dFdy(vUv);
+  float h = textureGrad(heightMap, vUv, dx, dy).r;
+  vec2 uv = vUv + (h * parallaxScale + parallaxBias) * normalize(vEye).xy;
+  vec3 base = textureGrad(albedo, uv, dx, dy).rgb;
+  vec3 n = normalize(textureGrad(normalMap, uv, dx, dy).rgb * 2.0 - 1.0);
+#else
+  vec3 base = texture(albedo, vUv).rgb;
+  vec3 n = normalize(texture(normalMap, vUv).rgb * 2.0 - 1.0);
+#endif
+  vec3 l = normalize(vLight);
+  vec3 e = normalize(vEye);
+  vec3 hv = normalize(l + e);
+  float lambert = max(0.0, dot(n, l));
+  float spec = pow(max(0.0, dot(n, hv)), shininess);
+  fragColor = vec4(ambient * base + diffuse * lambert * base + specular * spec, 1.0);
+})";
+
+const char* const kEnvVertex = R"(
+uniform mat4 model;
+uniform mat3 normalMatrix;
+uniform mat4 viewProj;
+uniform vec3 cameraPosition;
+uniform vec3 lightDirection;
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+out vec3 vReflect;
+out float vLambert;
+void main() {
+  vec4 wp = model * vec4(position, 1.0);
+  gl_Position = viewProj * wp;
+  vec3 n = normalize(normalMatrix * normal);
+  vReflect = reflect(wp.xyz - cameraPosition, n);
+  vLambert = max(0.0, dot(lightDirection, n));
+})";
+const char* const kEnvFragment = R"(
+uniform samplerCube envMap;
+uniform vec3 baseColor;
+uniform float mixRatio;
+in vec3 vReflect;
+in float vLambert;
+void main() { fragColor = vec4(mix(texture(envMap, vReflect).rgb, baseColor * vLambert, mixRatio), 1.0); })";
+
+const char* const kPhongVertex = R"(
+uniform mat4 model;
+uniform mat3 normalMatrix;
+uniform mat4 viewProj;
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+out vec3 vNormal;
+out vec3 vWorld;
+void main() {
+  vec4 wp = model * vec4(position, 1.0);
+  gl_Position = viewProj * wp;
+  vNormal = normalMatrix * normal;
+  vWorld = wp.xyz;
+})";
+const char* const kPhongFragment = R"(
+uniform vec3 eye;
+uniform vec3 lightDirection;
+uniform vec3 colour;
+uniform vec3 ambient;
+uniform vec3 specular;
+uniform float shininess;
+in vec3 vNormal;
+in vec3 vWorld;
+void main() {
+  vec3 n = normalize(vNormal);
+  vec3 e = normalize(eye - vWorld);
+  vec3 h = normalize(lightDirection + e);
+  float lambert = max(0.0, dot(n, lightDirection));
+  float nh = max(0.0, dot(n, h));
+  float spec = nh > 0.0 ? pow(nh, shininess) : 0.0;
+  fragColor = vec4(ambient * colour + lambert * colour + specular * spec, 1.0);
+})";
+
+// the sky box's model matrix is the identity: world position = object position
+const char* const kSkyVertex = R"(
+uniform mat4 viewProj;
+layout(location = 0) in vec3 position;
+out vec3 vWorld;
+void main() {
+  vWorld = position;
+  gl_Position = viewProj * vec4(position, 1.0);
+})";
+const char* const kSkyFragment = R"(
+uniform samplerCube sky;
+in vec3 vWorld;
+void main() { fragColor = vec4(texture(sky, normalize(vWorld)).rgb, 1.0); })";
+
+GlName program(const char* vertex, const char* fragment, const char* name, const std::string& defines = "") {
+  return glbench::linkProgram(kVersion + defines + vertex, kFragmentHeader + defines + fragment, name);
+}
+
+// ---------------------------------------------------------------------------------
+// GL objects
+// ---------------------------------------------------------------------------------
+
+void setUniform(GLuint p, const char* name, const glm::mat4& m) {
+  glUniformMatrix4fv(glGetUniformLocation(p, name), 1, GL_FALSE, glm::value_ptr(m));
+}
+void setUniform(GLuint p, const char* name, const glm::mat3& m) {
+  glUniformMatrix3fv(glGetUniformLocation(p, name), 1, GL_FALSE, glm::value_ptr(m));
+}
+void setUniform(GLuint p, const char* name, const glm::vec3& v) {
+  glUniform3fv(glGetUniformLocation(p, name), 1, &v.x);
+}
+void setUniform(GLuint p, const char* name, float v) { glUniform1f(glGetUniformLocation(p, name), v); }
+void setUniform(GLuint p, const char* name, int v) { glUniform1i(glGetUniformLocation(p, name), v); }
+
+/// An indexed triangle mesh: interleaved MeshVertex (attributes 0, 1, 2) and indices.
+struct GlMesh {
+  GlName vao = glbench::genVertexArray(), vbo = glbench::genBuffer(), ibo = glbench::genBuffer();
+  GLsizei count = 0;
+
+  explicit GlMesh(const scenes::MeshData& m) {
+    const std::vector<shading::MeshVertex> v = scenes::interleave(m);
+    count = GLsizei(m.indices.size());
+    glBindVertexArray(vao.get());
+    glBindBuffer(GL_ARRAY_BUFFER, vbo.get());
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.size() * sizeof v[0]), v.data(), GL_STATIC_DRAW);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo.get());
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(m.indices.size() * 4), m.indices.data(), GL_STATIC_DRAW);
+    using V = shading::MeshVertex;
+    const auto attrib = [](GLuint loc, GLint n, size_t offset) {
+      glEnableVertexAttribArray(loc);
+      glVertexAttribPointer(loc, n, GL_FLOAT, GL_FALSE, sizeof(V), reinterpret_cast<const void*>(offset));
+    };
+    attrib(0, 3, offsetof(V, position));
+    attrib(1, 3, offsetof(V, normal));
+    attrib(2, 2, offsetof(V, uv));
+    glBindVertexArray(0);
+  }
+  void draw() const {
+    glBindVertexArray(vao.get());
+    glDrawElements(GL_TRIANGLES, count, GL_UNSIGNED_INT, nullptr);
+  }
+};
+
+/// Line segments with per-vertex colours (attributes 0, 1).
+struct GlLines {
+  GlName vao = glbench::genVertexArray(), vbo = glbench::genBuffer();
+  GLsizei count = 0;
+
+  explicit GlLines(const scenes::LineData& l) {
+    std::vector<shading::LineVertex> v;
+    for (size_t i = 0; i < l.positions.size(); ++i) v.push_back({l.positions[i], l.colours[i]});
+    count = GLsizei(v.size());
+    glBindVertexArray(vao.get());
+    glBindBuffer(GL_ARRAY_BUFFER, vbo.get());
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.size() * sizeof v[0]), v.data(), GL_STATIC_DRAW);
+    using V = shading::LineVertex;
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(V), reinterpret_cast<const void*>(offsetof(V, position)));
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(V), reinterpret_cast<const void*>(offsetof(V, colour)));
+    glBindVertexArray(0);
+  }
+  void draw() const {
+    glBindVertexArray(vao.get());
+    glDrawArrays(GL_LINES, 0, count);
+  }
+};
+
+/// The grid and axes helpers (scenes/helpers.h), grid first, 1-pixel lines, depth-tested.
+struct GlHelpers {
+  GlName prog = program(kLinesVertex, kLinesFragment, "lines");
+  GlLines grid{scenes::gridHelper(100.f, 10, 0xFFC0CB, 0x8F8F8F)};
+  GlLines axes{scenes::axesHelper(50.f)};
+
+  void draw(const glm::mat4& viewProj) const {
+    glUseProgram(prog.get());
+    setUniform(prog.get(), "mvp", viewProj);
+    grid.draw();
+    axes.draw();
+  }
+};
+
+/// Trilinear filtering over the whole chain of the bound texture of `target`.
+void setTrilinear(GLenum target, int levels, GLenum wrap) {
+  glTexParameteri(target, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  glTexParameteri(target, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(target, GL_TEXTURE_WRAP_S, GLint(wrap));
+  glTexParameteri(target, GL_TEXTURE_WRAP_T, GLint(wrap));
+  glTexParameteri(target, GL_TEXTURE_BASE_LEVEL, 0);
+  glTexParameteri(target, GL_TEXTURE_MAX_LEVEL, levels - 1);
+}
+
+/// The project's texture with its own mip levels; row 0 (v = 0, the bottom row) is
+/// GL's first row. Repeat wrapping, trilinear.
+GlName uploadTexture2D(const textures::Texture2D& tex) {
+  GlName t = glbench::genTexture();
+  glBindTexture(GL_TEXTURE_2D, t.get());
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  for (int l = 0; l < tex.levels(); ++l) {
+    const std::vector<uint32_t> texels = tex.levelRgba8(l);
+    glTexImage2D(GL_TEXTURE_2D, l, GL_RGBA8, tex.width(l), tex.height(l), 0, GL_RGBA, GL_UNSIGNED_BYTE, texels.data());
+  }
+  setTrilinear(GL_TEXTURE_2D, tex.levels(), GL_REPEAT);
+  glbench::checkGl("uploading a 2D texture");
+  return t;
+}
+
+/// The project's cube map with its own mip levels: face f is GL_TEXTURE_CUBE_MAP_POSITIVE_X
+/// + f (the same face order), row 0 = t = 0 (not flipped); the border texels are skipped.
+GlName uploadCubeMap(const textures::CubeMap& cube) {
+  GlName t = glbench::genTexture();
+  glBindTexture(GL_TEXTURE_CUBE_MAP, t.get());
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  for (int l = 0; l < cube.levels(); ++l) {
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, cube.rowStride(l));
+    for (int f = 0; f < 6; ++f)
+      glTexImage2D(GLenum(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f), l, GL_RGBA8, cube.size(l), cube.size(l), 0, GL_RGBA,
+                   GL_UNSIGNED_BYTE, cube.faceTexels(f, l));
+  }
+  glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+  setTrilinear(GL_TEXTURE_CUBE_MAP, cube.levels(), GL_CLAMP_TO_EDGE);
+  glbench::checkGl("uploading a cube map");
+  return t;
+}
+
+/// Clears the bound framebuffer to scenes::clear_values() and sets the default state
+/// of SCENES.md: depth test LEQUAL with writes, back faces (counter-clockwise front) culled.
+void beginPass(GLuint fbo, int width, int height) {
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glViewport(0, 0, width, height);
+  const raster::ClearValues cv = scenes::clear_values();
+  glClearColor(cv.colour[0], cv.colour[1], cv.colour[2], cv.colour[3]);
+  glClearDepthf(cv.depth);
+  glDepthMask(GL_TRUE);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LEQUAL);
+  glEnable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
+  glFrontFace(GL_CCW);
+}
+
+/// The main view's framebuffer: RGBA8 colour and 24-bit depth renderbuffers.
+class GlTarget {
+ public:
+  GlTarget(int width, int height) : width_(width), height_(height) {
+    glBindRenderbuffer(GL_RENDERBUFFER, colour_.get());
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+    glBindRenderbuffer(GL_RENDERBUFFER, depth_.get());
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo_.get());
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colour_.get());
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_.get());
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw GlUnavailable("GL: the RGBA8 + DEPTH24 framebuffer is incomplete");
+    glbench::checkGl("creating the framebuffer");
+  }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  float aspect() const { return float(width_) / float(height_); }
+  GLuint fbo() const { return fbo_.get(); }
+
+  /// The colour buffer as packed RGBA8 (textures::packRgba8 layout), row 0 on top.
+  std::vector<uint32_t> readTopDown() const {
+    std::vector<uint32_t> bottomUp(size_t(width_) * height_), out(bottomUp.size());
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo_.get());
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, bottomUp.data());
+    glbench::checkGl("glReadPixels");
+    for (int y = 0; y < height_; ++y)
+      std::copy_n(bottomUp.data() + size_t(height_ - 1 - y) * width_, width_, out.data() + size_t(y) * width_);
+    return out;
+  }
+
+ private:
+  int width_, height_;
+  GlName fbo_ = glbench::genFramebuffer(), colour_ = glbench::genRenderbuffer(), depth_ = glbench::genRenderbuffer();
+};
+
+// ---------------------------------------------------------------------------------
+// The scenes through GL (cameras, positions and animation as scenes/src/*.cpp)
+// ---------------------------------------------------------------------------------
+
+/// One scene of SCENES.md drawn with GL.
+class GlScene {
+ public:
+  virtual ~GlScene() = default;
+  /// Issues every draw of the frame at time t into target (does not wait for GL).
+  virtual void render(const GlTarget& target, double t) = 0;
+};
+
+scenes::Camera cameraAt(glm::vec3 position) {
+  scenes::Camera c;
+  c.position = position;
+  c.target = glm::vec3(0.f);
+  return c;
+}
+
+/// "toon": the rotating torus with the four-band shader, then the helpers.
+class GlToon final : public GlScene {
+ public:
+  explicit GlToon(bool helpers) : helpers_(helpers) {}
+  void render(const GlTarget& target, double t) override {
+    beginPass(target.fbo(), target.width(), target.height());
+    const glm::mat4 vp = camera_.proj(target.aspect()) * camera_.view();
+    const float a = float(0.5 * t);
+    const glm::mat4 model = scenes::modelMatrix(glm::vec3(0.f), glm::vec3(-a, a, 0.f));
+    glUseProgram(prog_.get());
+    setUniform(prog_.get(), "mvp", vp * model);
+    setUniform(prog_.get(), "normalMatrix", scenes::normalMatrix(model));
+    setUniform(prog_.get(), "lightDirection", glm::normalize(glm::vec3(1.f, 1.f, 1.f)));
+    torus_.draw();
+    if (helpers_) helperLayer_.draw(vp);
+  }
+
+ private:
+  bool helpers_;
+  scenes::Camera camera_ = cameraAt({0.f, 0.f, 5.f});
+  GlName prog_ = program(kToonVertex, kToonFragment, "toon");
+  GlMesh torus_{scenes::torusGeometry(2.f, 0.5f, 16, 50)};
+  GlHelpers helperLayer_;
+};
+
+/// "bump": texture mapping, normal mapping and parallax mapping on three planes.
+class GlBump final : public GlScene {
+ public:
+  GlBump(bool helpers, int textureSize) : helpers_(helpers) {
+    const textures::BrickTextures bricks = textures::makeBrickTextures(textureSize);
+    albedo_ = uploadTexture2D(bricks.albedo);
+    normal_ = uploadTexture2D(bricks.normal);
+    height_ = uploadTexture2D(bricks.height);
+  }
+  void render(const GlTarget& target, double) override {
+    beginPass(target.fbo(), target.width(), target.height());
+    const glm::mat4 vp = camera_.proj(target.aspect()) * camera_.view();
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, albedo_.get());
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, normal_.get());
+    glActiveTexture(GL_TEXTURE2);
+    glBindTexture(GL_TEXTURE_2D, height_.get());
+    // left to right: texture mapping, normal mapping, parallax mapping (static scene)
+    const GLuint progs[3] = {textureMap_.get(), normalMap_.get(), parallax_.get()};
+    for (int k = 0; k < 3; ++k) {
+      const GLuint p = progs[k];
+      const glm::mat4 model = scenes::modelMatrix(glm::vec3(-20.f + 20.f * float(k), 0.f, 0.f), glm::vec3(0.f));
+      glUseProgram(p);
+      setUniform(p, "model", model);
+      setUniform(p, "normalMatrix", scenes::normalMatrix(model));
+      setUniform(p, "viewProj", vp);
+      setUniform(p, "cameraPosition", camera_.position);
+      setUniform(p, "lightPosition", u_.lightPosition);
+      setUniform(p, "tangent", u_.tangent);
+      setUniform(p, "ambient", u_.ambient);
+      setUniform(p, "diffuse", u_.diffuse);
+      setUniform(p, "specular", u_.specular);
+      setUniform(p, "shininess", u_.shininess);
+      setUniform(p, "parallaxScale", u_.parallaxScale);
+      setUniform(p, "parallaxBias", u_.parallaxBias);
+      setUniform(p, "albedo", 0);
+      setUniform(p, "normalMap", 1);
+      setUniform(p, "heightMap", 2);
+      plane_.draw();
+    }
+    if (helpers_) helperLayer_.draw(vp);
+  }
+
+ private:
+  bool helpers_;
+  scenes::Camera camera_ = cameraAt({0.f, 0.f, 40.f});
+  shading::BumpUniforms u_;  // the defaults of SCENES.md
+  GlName textureMap_ = program(kBumpVertex, kTextureMapFragment, "texture mapping");
+  GlName normalMap_ = program(kBumpVertex, kLitFragment, "normal mapping", "#define LIT\n");
+  GlName parallax_ = program(kBumpVertex, kLitFragment, "parallax mapping", "#define LIT\n#define PARALLAX\n");
+  GlName albedo_, normal_, height_;
+  GlMesh plane_{scenes::planeGeometry(15.f, 15.f, 100, 100)};
+  GlHelpers helperLayer_;
+};
+
+/// "env": the cube pass into a GL cube map, then the mirrored sphere and the world.
+class GlEnv final : public GlScene {
+ public:
+  GlEnv(bool helpers, int textureSize, int cubeSize) : helpers_(helpers), cubeSize_(cubeSize) {
+    sky_ = uploadCubeMap(textures::makeDesertSkyCube(textureSize));
+    // the reflection cube map: RGBA8, full chain, one FBO per face (level 0) sharing a depth buffer
+    const int levels = textures::mipLevelCount(cubeSize, cubeSize);
+    glBindTexture(GL_TEXTURE_CUBE_MAP, envMap_.get());
+    glTexStorage2D(GL_TEXTURE_CUBE_MAP, levels, GL_RGBA8, cubeSize, cubeSize);
+    setTrilinear(GL_TEXTURE_CUBE_MAP, levels, GL_CLAMP_TO_EDGE);
+    glBindRenderbuffer(GL_RENDERBUFFER, cubeDepth_.get());
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, cubeSize, cubeSize);
+    for (int f = 0; f < 6; ++f) {
+      faceFbo_[f] = glbench::genFramebuffer();
+      glBindFramebuffer(GL_FRAMEBUFFER, faceFbo_[f].get());
+      glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GLenum(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f),
+                             envMap_.get(), 0);
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, cubeDepth_.get());
+      if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        throw GlUnavailable("GL: the cube-face framebuffer is incomplete");
+    }
+    glbench::checkGl("creating the env cube map");
+  }
+
+  void render(const GlTarget& target, double t) override {
+    const glm::vec3 centre(float(25.0 * std::sin(t / 2)), 5.f, float(25.0 * std::cos(t / 2)));
+
+    // the cube pass: every face, a plain GL 90-degree camera with the face's look-at and
+    // up vectors; NDC y = 2t - 1 and GL's window row 0 is row 0 (t = 0) of the face, so
+    // nothing is mirrored and back faces stay back faces
+    const glm::mat4 faceProj = scenes::cubeFaceProjGL(0.1f, 1000.f);
+    for (int f = 0; f < 6; ++f) {
+      beginPass(faceFbo_[f].get(), cubeSize_, cubeSize_);
+      drawWorld(faceProj * scenes::cubeFaceView(f, centre), centre);
+    }
+    glBindTexture(GL_TEXTURE_CUBE_MAP, envMap_.get());
+    glGenerateMipmap(GL_TEXTURE_CUBE_MAP);
+
+    // the main pass: sphere first, then the world
+    beginPass(target.fbo(), target.width(), target.height());
+    const glm::mat4 vp = camera_.proj(target.aspect()) * camera_.view();
+    const glm::mat4 sphereModel = glm::translate(glm::mat4(1.f), centre);
+    const shading::EnvProgram e;  // the defaults of SCENES.md
+    glUseProgram(env_.get());
+    setUniform(env_.get(), "model", sphereModel);
+    setUniform(env_.get(), "normalMatrix", scenes::normalMatrix(sphereModel));
+    setUniform(env_.get(), "viewProj", vp);
+    setUniform(env_.get(), "cameraPosition", camera_.position);
+    setUniform(env_.get(), "lightDirection", e.lightDirection);
+    setUniform(env_.get(), "baseColor", e.baseColor);
+    setUniform(env_.get(), "mixRatio", e.mixRatio);
+    setUniform(env_.get(), "envMap", 1);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_CUBE_MAP, envMap_.get());
+    sphere_.draw();
+    glBindTexture(GL_TEXTURE_CUBE_MAP, 0);  // unbound again before the next cube pass writes it
+    glActiveTexture(GL_TEXTURE0);
+    drawWorld(vp, camera_.position);
+  }
+
+ private:
+  /// Knot, cylinder, sky box and helpers, seen from eye through viewProj.
+  void drawWorld(const glm::mat4& viewProj, glm::vec3 eye) const {
+    const shading::PhongProgram ph;  // the defaults of SCENES.md
+    glUseProgram(phong_.get());
+    setUniform(phong_.get(), "viewProj", viewProj);
+    setUniform(phong_.get(), "eye", eye);
+    setUniform(phong_.get(), "lightDirection", ph.lightDirection);
+    setUniform(phong_.get(), "ambient", ph.ambient);
+    setUniform(phong_.get(), "specular", ph.specular);
+    setUniform(phong_.get(), "shininess", ph.shininess);
+    const auto solid = [&](const GlMesh& mesh, glm::vec3 position, unsigned colour) {
+      const glm::mat4 model = glm::translate(glm::mat4(1.f), position);
+      setUniform(phong_.get(), "model", model);
+      setUniform(phong_.get(), "normalMatrix", scenes::normalMatrix(model));
+      setUniform(phong_.get(), "colour", scenes::colourFromHex(colour));
+      mesh.draw();
+    };
+    solid(knot_, {15.f, 0.f, 0.f}, 0xFF0000);
+    solid(cylinder_, {-15.f, -5.f, 0.f}, 0x00FF00);
+    // sky box: seen from inside (front faces culled), depth-tested, never written
+    glUseProgram(skyProg_.get());
+    setUniform(skyProg_.get(), "viewProj", viewProj);
+    setUniform(skyProg_.get(), "sky", 0);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_CUBE_MAP, sky_.get());
+    glCullFace(GL_FRONT);
+    glDepthMask(GL_FALSE);
+    box_.draw();
+    glDepthMask(GL_TRUE);
+    glCullFace(GL_BACK);
+    if (helpers_) helperLayer_.draw(viewProj);
+  }
+
+  bool helpers_;
+  int cubeSize_;
+  scenes::Camera camera_ = cameraAt({-10.f, 20.f, 30.f});
+  GlName env_ = program(kEnvVertex, kEnvFragment, "env");
+  GlName phong_ = program(kPhongVertex, kPhongFragment, "phong");
+  GlName skyProg_ = program(kSkyVertex, kSkyFragment, "skybox");
+  GlMesh sphere_{scenes::sphereGeometry(5.f, 64, 64)};
+  GlMesh knot_{scenes::torusKnotGeometry(10.f, 3.f, 100, 16)};
+  GlMesh cylinder_{scenes::cylinderGeometry(5.f, 5.f, 20.f, 32)};
+  GlMesh box_{scenes::boxGeometry(1000.f, 1000.f, 1000.f)};
+  GlHelpers helperLayer_;
+  GlName sky_, envMap_ = glbench::genTexture(), cubeDepth_ = glbench::genRenderbuffer();
+  GlName faceFbo_[6];
+};
+
+std::unique_ptr<GlScene> makeGlScene(const std::string& name, const scenes::SceneOptions& so) {
+  std::unique_ptr<GlScene> s;
+  if (name == "toon") s = std::make_unique<GlToon>(so.helpers);
+  if (name == "bump") s = std::make_unique<GlBump>(so.helpers, so.texture_size);
+  if (name == "env") s = std::make_unique<GlEnv>(so.helpers, so.texture_size, so.cube_size);
+  if (!s) throw std::invalid_argument("no GL version of scene '" + name + "'");
+  glbench::checkGl(("setting up scene " + name).c_str());
+  return s;
+}
+
+// ---------------------------------------------------------------------------------
+// Timing, comparison, output
+// ---------------------------------------------------------------------------------
+
+struct FrameTimes {
+  double median = 0, min = 0, max = 0;
+};
+
+/// `warmup` untimed frames at t, then `frames` timed frames at t + i/60.
+FrameTimes timeFrames(int warmup, int frames, double t, const std::function<void(double)>& frame) {
+  for (int i = 0; i < warmup; ++i) frame(t);
+  std::vector<double> ms;
+  for (int i = 0; i < frames; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    frame(t + i / 60.0);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  const size_t n = ms.size();
+  return {n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]), ms.front(), ms.back()};
+}
+
+/// Packed RGBA8 texels to interleaved float RGB (b / 255).
+std::vector<float> toRgbFloat(const std::vector<uint32_t>& rgba8) {
+  std::vector<float> out(rgba8.size() * 3);
+  for (size_t i = 0; i < rgba8.size(); ++i)
+    for (int c = 0; c < 3; ++c) out[3 * i + c] = float((rgba8[i] >> (8 * c)) & 0xFF) / 255.f;
+  return out;
+}
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) >= 0x20) out += c;
+  }
+  return out + "\"";
+}
+
+std::vector<std::string> selectedScenes(const std::vector<std::string>& requested) {
+  const std::vector<std::string> known = scenes::scene_names();
+  std::vector<std::string> out;
+  for (const std::string& s : requested) {
+    if (s == "all") {
+      out = known;
+      continue;
+    }
+    if (std::find(known.begin(), known.end(), s) == known.end())
+      throw std::invalid_argument("unknown scene '" + s + "' (toon, bump, env or all)");
+    if (std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
+  }
+  return out;
+}
+
+int run(const Options& o) {
+  // input checks first, then Mesa's environment before any EGL call
+  if (o.width < 1 || o.width > raster::kMaxImageSize || o.height < 1 || o.height > raster::kMaxImageSize)
+    throw std::invalid_argument("image size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+                                " is out of range (1.." + std::to_string(raster::kMaxImageSize) + " per side)");
+  if (!std::isfinite(o.time) || o.time < 0.0) throw std::invalid_argument("--time must be a finite number >= 0");
+  if (o.frames < 1) throw std::invalid_argument("--frames must be at least 1");
+  if (o.warmup < 0) throw std::invalid_argument("--warmup must be >= 0");
+  if (o.threads < 0) throw std::invalid_argument("--threads must be >= 1 (or 0 for all cores)");
+  if (o.cube_size < 1 || o.cube_size > textures::kMaxTextureSize)
+    throw std::invalid_argument("--cube-size must be in 1.." + std::to_string(textures::kMaxTextureSize));
+  const std::vector<std::string> names = selectedScenes(o.scenes);
+  const auto imagePath = [&](const std::string& who, const std::string& scene) {
+    return o.out_dir + "/" + who + "_" + scene + ".png";
+  };
+  if (!o.out_dir.empty()) scenes::check_writable(imagePath("llvmpipe", names.front()));
+  const int threads = o.threads > 0 ? o.threads : tbb::info::default_concurrency();
+  setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 1);
+  setenv("LIBGL_ALWAYS_SOFTWARE", "1", 0);  // a GPU's driver would otherwise win
+  setenv("GALLIUM_DRIVER", "llvmpipe", 0);
+  if (o.float_sampling) {
+    // llvmpipe's default "AoS" path filters RGBA8 textures in 8-bit fixed point
+    const char* perf = std::getenv("GALLIVM_PERF");
+    setenv("GALLIVM_PERF", perf && *perf ? (std::string(perf) + ",no_aos_sampling").c_str() : "no_aos_sampling", 1);
+  }
+
+  glbench::HeadlessContext context;
+  const std::string glRenderer = context.renderer();
+  std::fprintf(stderr, "GL_RENDERER: %s\n", glRenderer.c_str());
+  if (glRenderer.find("llvmpipe") == std::string::npos)
+    std::fprintf(stderr, "warning: GL_RENDERER is not llvmpipe: the GL figures are not llvmpipe's\n");
+  GLint maxCube = 0;
+  glGetIntegerv(GL_MAX_CUBE_MAP_TEXTURE_SIZE, &maxCube);
+  if (o.cube_size > maxCube)
+    throw std::invalid_argument("--cube-size " + std::to_string(o.cube_size) + " exceeds GL's limit " +
+                                std::to_string(maxCube));
+  const GlTarget target(o.width, o.height);
+
+  scenes::SceneOptions so;
+  so.helpers = !o.no_helpers;
+  so.cube_size = o.cube_size;
+  raster::Renderer renderer(threads);
+  scenes::FrameImage ours(o.width, o.height, false);
+
+  for (const std::string& name : names) {
+    // llvmpipe: the frame's draws, then glFinish()
+    const std::unique_ptr<GlScene> glScene = makeGlScene(name, so);
+    const auto glFrame = [&](double t) {
+      glScene->render(target, t);
+      glFinish();
+    };
+    const FrameTimes gl = timeFrames(o.warmup, o.frames, o.time, glFrame);
+    glFrame(o.time);
+    glbench::checkGl(("rendering scene " + name).c_str());
+    scenes::FrameImage glImage(o.width, o.height, false);
+    glImage.rgba8 = target.readTopDown();
+
+    // ours, as raster-render renders it
+    const std::unique_ptr<scenes::Scene> scene = scenes::make_scene(name, so);
+    const auto ourFrame = [&](double t) { scenes::render_quality(*scene, renderer, ours, t, {}); };
+    const FrameTimes mine = timeFrames(o.warmup, o.frames, o.time, ourFrame);
+    ourFrame(o.time);
+
+    const scenes::ImageDiff d =
+        scenes::compare_images(toRgbFloat(glImage.rgba8).data(), toRgbFloat(ours.rgba8).data(), o.width, o.height);
+    if (!o.out_dir.empty()) {
+      scenes::write_image(imagePath("llvmpipe", name), glImage);
+      scenes::write_image(imagePath("ours", name), ours);
+    }
+    std::printf(
+        "{\"scene\":\"%s\",\"width\":%d,\"height\":%d,\"threads\":%d,\"frames\":%d,\"gl_renderer\":%s,"
+        "\"llvmpipe_float_sampling\":%s,\"llvmpipe_ms_median\":%.3f,\"llvmpipe_ms_min\":%.3f,\"llvmpipe_ms_max\":%.3f,"
+        "\"ours_ms_median\":%.3f,\"ours_ms_min\":%.3f,\"ours_ms_max\":%.3f,\"speedup\":%.3f,"
+        "\"frac_within_1\":%.6f,\"frac_within_4\":%.6f,\"rms\":%.6f,\"max_abs\":%.6f,\"flip_mean\":%.6f}\n",
+        name.c_str(), o.width, o.height, threads, o.frames, jsonString(glRenderer).c_str(),
+        o.float_sampling ? "true" : "false", gl.median, gl.min, gl.max, mine.median, mine.min, mine.max,
+        gl.median / mine.median, d.frac_within_1, d.frac_within_4, d.rms, d.max_abs, d.flip_mean);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{
+      "bench_llvmpipe: renders the scenes of SCENES.md with Mesa's llvmpipe (EGL surfaceless, OpenGL ES 3.0) and "
+      "with the project's renderer on the same threads, times both and compares the images; one JSON line per "
+      "scene on stdout"};
+  app.footer("Exit codes: 0 done, 1 bad input or failure, 2 EGL/OpenGL ES unavailable.");
+  app.add_option("--scene", o.scenes, "Scene: toon, bump, env or all (repeatable)")->capture_default_str();
+  app.add_option("--width", o.width, "Image width in pixels")->capture_default_str();
+  app.add_option("--height", o.height, "Image height in pixels")->capture_default_str();
+  app.add_option("--time", o.time, "Animation time t in seconds (timed frame i renders t + i/60)")
+      ->capture_default_str();
+  app.add_option("--threads", o.threads, "Threads of both renderers (LP_NUM_THREADS for llvmpipe; default all cores)");
+  app.add_option("--frames", o.frames, "Timed frames per scene and renderer")->capture_default_str();
+  app.add_option("--warmup", o.warmup, "Untimed frames first")->capture_default_str();
+  app.add_option("--cube-size", o.cube_size, "env: reflection cube-map face size")->capture_default_str();
+  app.add_flag("--no-helpers", o.no_helpers, "Leave out the grid and axes helpers");
+  app.add_flag("--llvmpipe-float-sampling", o.float_sampling,
+               "Make llvmpipe filter 8-bit textures in float (GALLIVM_PERF=no_aos_sampling) instead of its default "
+               "8-bit fixed-point path: slower, for accuracy comparisons");
+  app.add_option("--out-dir", o.out_dir, "Write llvmpipe_<scene>.png and ours_<scene>.png to this directory");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "bench_llvmpipe: " << e.what() << " (see --help)\n";
+    return 1;
+  }
+  try {
+    return run(o);
+  } catch (const GlUnavailable& e) {
+    std::cerr << "bench_llvmpipe: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "bench_llvmpipe: " << e.what() << "\n";
+    return 1;
+  }
+}
