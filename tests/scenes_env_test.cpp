@@ -162,6 +162,55 @@ TEST(EnvScene, MatchesGoldenImage) {
   EXPECT_FALSE(clear);
 }
 
+// --adaptive-cube: the faces shrink to cube_size >> L for the finest level L the
+// sphere samples (its live fragments only); where L = 0 the image is unchanged byte
+// for byte, where L > 0 it stays close to the full-size one (a smaller map rendered
+// instead of a box-filtered larger one; the differences are on the sphere only).
+TEST(EnvScene, AdaptiveCubeSizeFollowsTheFinestLevelSampled) {
+  raster::Renderer r(2);
+  const auto render = [&](bool adaptive, int cube, int w, int h, int& cubeSize) {
+    scenes::SceneOptions o;
+    o.adaptive_cube = adaptive;
+    o.cube_size = cube;
+    auto s = scenes::make_env_scene(o);
+    scenes::FrameImage img(w, h, false);
+    s->render(r, img.target(), 1.0);
+    cubeSize = scenes::envFrameStats(*s).cubeSize;
+    return img;
+  };
+  const auto pixelsOver4 = [](const scenes::FrameImage& a, const scenes::FrameImage& b) {
+    int n = 0;
+    for (size_t i = 0; i < a.rgba8.size(); ++i) {
+      int d = 0;
+      for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(int(a.rgba8[i] >> (8 * k) & 0xFF) - int(b.rgba8[i] >> (8 * k) & 0xFF)));
+      n += d > 4;
+    }
+    return n;
+  };
+  int full = 0, small = 0;
+  // 64x64 faces at 640x360: the sphere samples level 0 somewhere, nothing changes
+  {
+    const auto a = render(false, 64, 640, 360, full), b = render(true, 64, 640, 360, small);
+    EXPECT_EQ(full, 64);
+    EXPECT_EQ(small, 64);
+    EXPECT_EQ(a.rgba8, b.rgba8);
+  }
+  // 512 faces: the smaller the image, the smaller the faces
+  int previous = 1 << 30;
+  for (const auto& [w, h] : {std::pair{1920, 1080}, std::pair{640, 360}, std::pair{320, 180}}) {
+    const auto a = render(false, 512, w, h, full), b = render(true, 512, w, h, small);
+    const int over4 = pixelsOver4(a, b);
+    std::printf("adaptive cube at %dx%d: faces %d, %d pixels (%.2f %%) over 4/255\n", w, h, small, over4,
+                100.0 * over4 / (w * h));
+    EXPECT_EQ(full, 512);
+    EXPECT_LT(small, 512);
+    EXPECT_LE(small, previous);
+    EXPECT_LE(over4, int(0.02 * w * h)) << w << "x" << h << ", faces " << small;
+    previous = small;
+  }
+  EXPECT_LE(previous, 128);
+}
+
 TEST(EnvScene, SameBytesForAnyThreadCount) {
   for (double t : {1.0, 4.0}) {
     const auto a = render_env(333, 201, t, 1);

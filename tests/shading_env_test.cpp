@@ -316,23 +316,52 @@ TEST(EnvFeedback, RecordsTheFaceOfAnInteriorLookupOnly) {
   p.out = &fb;
   // straight at the centre of +X, small derivatives: face 0, level 0 and 1
   const float v[4] = {1.f, 0.f, 0.f, 0.f}, d0[3] = {0.f, 0.001f, 0.f}, d1[3] = {0.f, 0.f, 0.001f};
-  p.fragment<float>(v, d0, d1);
+  p.fragment<float>(v, d0, d1, true);
   EXPECT_EQ(fb.faces.load(), 1u);
   EXPECT_EQ(fb.maxLevel.load(), 1);
+  EXPECT_EQ(fb.minLevel.load(), 0);
   // near the +X / +Y edge: the four neighbours of +X are marked, not -X
   fb.reset();
   const float e[4] = {1.f, 0.99f, 0.f, 0.f};
-  p.fragment<float>(e, d0, d1);
+  p.fragment<float>(e, d0, d1, true);
   EXPECT_EQ(fb.faces.load(), 0x3Fu & ~2u);
   // a huge LOD reaches the last level; NaN marks everything
   fb.reset();
   const float big[3] = {0.f, 100.f, 0.f};
-  p.fragment<float>(v, big, d1);
+  p.fragment<float>(v, big, d1, true);
   EXPECT_EQ(fb.maxLevel.load(), cube.levels() - 1);
+  EXPECT_GE(fb.minLevel.load(), cube.levels() - 2);
   fb.reset();
   const float nan[4] = {std::nanf(""), 0.f, 0.f, 0.f};
-  p.fragment<float>(nan, d0, d1);
+  p.fragment<float>(nan, d0, d1, true);
   EXPECT_EQ(fb.faces.load(), 0x3Fu);
+  EXPECT_EQ(fb.minLevel.load(), 0);
+  // a helper lane (not live) records nothing, even a NaN
+  fb.reset();
+  p.fragment<float>(nan, d0, d1, false);
+  EXPECT_EQ(fb.faces.load(), 0u);
+  EXPECT_EQ(fb.minLevel.load(), shading::CubeFeedback::kNone);
+  // in a packet, only the live lanes count
+  if constexpr (W == 8) {
+    alignas(64) float pv[4][W], pd0[3][W], pd1[3][W], live[W];
+    for (int l = 0; l < W; ++l) {
+      const bool helper = l >= 4;  // helpers look straight at -Y with a tiny LOD
+      pv[0][l] = helper ? 0.f : 1.f, pv[1][l] = helper ? -1.f : 0.f, pv[2][l] = 0.f, pv[3][l] = 0.f;
+      for (int c = 0; c < 3; ++c) pd0[c][l] = 0.001f * float(c == 1), pd1[c][l] = 0.001f * float(c == 2);
+      live[l] = helper ? 0.f : 1.f;
+    }
+    lanes::vfloat vv[4], vx[3], vy[3];
+    for (int c = 0; c < 4; ++c) vv[c] = lanes::vfloat::load_aligned(pv[c]);
+    for (int c = 0; c < 3; ++c) vx[c] = lanes::vfloat::load_aligned(pd0[c]), vy[c] = lanes::vfloat::load_aligned(pd1[c]);
+    fb.reset();
+    p.fragment<lanes::vfloat>(vv, vx, vy, lanes::vfloat::load_aligned(live) > lanes::vfloat(0.f));
+    EXPECT_EQ(fb.faces.load(), 1u) << "the helper lanes' face -Y was recorded";
+    EXPECT_EQ(fb.minLevel.load(), 0);
+    // the same packet with every lane live records -Y too
+    fb.reset();
+    p.fragment<lanes::vfloat>(vv, vx, vy, lanes::vfloat(0.f) == lanes::vfloat(0.f));
+    EXPECT_EQ(fb.faces.load(), 1u | (1u << 3));
+  }
 }
 
 }  // namespace

@@ -88,7 +88,8 @@ class EnvScene final : public Scene {
   explicit EnvScene(const SceneOptions& o)
       : helpers_(o.helpers),
         filter_(parse_filter(o.filter)),
-        specularPow_(o.fast_pow ? shading::SpecularPow::Squaring : shading::SpecularPow::Exact) {
+        specularPow_(o.fast_pow ? shading::SpecularPow::Squaring : shading::SpecularPow::Exact),
+        adaptive_(o.adaptive_cube) {
     if (o.cube_size < 1 || o.cube_size > textures::kMaxTextureSize)
       throw std::runtime_error("env: cube_size " + std::to_string(o.cube_size) + " is out of range (1.." +
                                std::to_string(textures::kMaxTextureSize) + ")");
@@ -146,7 +147,7 @@ class EnvScene final : public Scene {
     if (!skips_.frustum || sphereMayBeVisible(vp, centre, 5.f * 1.001f)) {
       uint32_t faceMask = 0x3F;
       int lastLevel = cube_.levels() - 1;
-      if (skips_.faces || skips_.mips) {
+      if (skips_.faces || skips_.mips || adaptive_) {
         // (b), (c): which faces and levels the sphere's fragments read
         feedback_.reset();
         shading::EnvFeedbackProgram fb;
@@ -159,20 +160,36 @@ class EnvScene final : public Scene {
         if (skips_.faces) faceMask = feedback_.faces.load();
         if (skips_.mips) lastLevel = std::min(lastLevel, int(feedback_.maxLevel.load()));
       }
+      textures::CubeMap* cube = &cube_;
+      if (adaptive_) {
+        // faces of size cube_size >> L, L the finest level the sphere reads (the
+        // coarsest level when it reads none); the LOD of the smaller map is lambda - L
+        const int finest = feedback_.minLevel.load();
+        const int l = std::clamp(finest == shading::CubeFeedback::kNone ? cube_.levels() - 1 : finest, 0,
+                                 cube_.levels() - 1);
+        if (l > 0) {
+          if (adaptiveCubes_.size() < size_t(cube_.levels())) adaptiveCubes_.resize(size_t(cube_.levels()));
+          if (adaptiveCubes_[size_t(l)].empty()) adaptiveCubes_[size_t(l)] = textures::CubeMap(cube_.size(l), true);
+          cube = &adaptiveCubes_[size_t(l)];
+          lastLevel = skips_.mips ? std::max(0, lastLevel - l) : cube->levels() - 1;
+        }
+        env.envMap = cube;
+      }
       // poison: skipped faces before the pass (their colour reaches the neighbours'
       // borders through buildMips), unbuilt levels after it
       if (skips_.poison)
         for (int f = 0; f < 6; ++f)
-          if (!(faceMask >> f & 1u)) fillTexels(cube_, f, 0, kMagenta);
+          if (!(faceMask >> f & 1u)) fillTexels(*cube, f, 0, kMagenta);
       raster::FrameOptions cubeOptions;  // not supersampled: only the shading mode carries over
       cubeOptions.reference = settings_.frame.reference;
-      renderCubePass(r, cube_, cubeFrames_, centre, faceMask, lastLevel, cubeOptions, [&](const CubeFacePass& p) {
+      renderCubePass(r, *cube, cubeFrames_, centre, faceMask, lastLevel, cubeOptions, [&](const CubeFacePass& p) {
         drawWorld(r, p.frame, p.viewProj, p.eye, true);
       });
       if (skips_.poison)
         for (int f = 0; f < 6; ++f)
-          for (int l = (faceMask >> f & 1u) ? lastLevel + 1 : 1; l < cube_.levels(); ++l) fillTexels(cube_, f, l, kMagenta);
+          for (int l = (faceMask >> f & 1u) ? lastLevel + 1 : 1; l < cube->levels(); ++l) fillTexels(*cube, f, l, kMagenta);
       stats_.cubePass = true;
+      stats_.cubeSize = cube->size(0);
       stats_.faceMask = faceMask;
       stats_.facesRendered = __builtin_popcount(faceMask);
       stats_.levelsBuilt = std::max(0, lastLevel);
@@ -238,12 +255,14 @@ class EnvScene final : public Scene {
   bool helpers_;
   textures::Filter filter_ = textures::Filter::Trilinear;
   shading::SpecularPow specularPow_ = shading::SpecularPow::Exact;
+  bool adaptive_ = false;  ///< SceneOptions::adaptive_cube
   EnvSkips skips_{};
   EnvFrameStats stats_{};
   Camera camera_;
   Mesh sphere_, knot_, cylinder_, box_;
   HelperLayer helperLayer_;
   textures::CubeMap sky_, cube_;
+  std::vector<textures::CubeMap> adaptiveCubes_;  ///< [L]: faces cube_size >> L (adaptive_)
   shading::CubeFeedback feedback_;
   raster::Frame frame_, feedbackFrame_;
   std::array<raster::Frame, 6> cubeFrames_;

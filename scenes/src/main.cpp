@@ -139,13 +139,16 @@ int main(int argc, char** argv) {
   app.add_option("--spp", o.spp, "Samples per pixel, a square (1, 4, 16, 64, ...), box-filtered (default 1, "
                                   "reference 64)");
   app.add_option("--filter", o.scene_opts.filter, "Texture filter: nearest, bilinear, trilinear")->capture_default_str();
-  app.add_flag("--fast-pow", o.scene_opts.fast_pow, "bump: specular power by repeated squaring instead of pow");
+  app.add_flag("--fast-pow", o.scene_opts.fast_pow, "bump, env: specular power by repeated squaring instead of pow");
   app.add_option("--albedo", o.scene_opts.albedo, "bump: albedo image file (replaces the procedural bricks)");
   app.add_option("--normal-map", o.scene_opts.normal_map, "bump: tangent-space normal map image file");
   app.add_option("--height-map", o.scene_opts.height_map, "bump: height map image file (grey)");
   app.add_option("--sky", o.scene_opts.sky_dir, "env: directory with six sky faces px, nx, py, ny, pz, nz (any format)");
   app.add_option("--cube-size", o.scene_opts.cube_size, "env: size of the reflection cube map faces")
       ->capture_default_str();
+  app.add_flag("--adaptive-cube", o.scene_opts.adaptive_cube,
+               "env: render the cube faces at cube-size >> L, L the finest mip level the visible sphere "
+               "samples (a feedback pass per frame); changes the image (quality knob)");
   app.add_option("--texture-size", o.scene_opts.texture_size, "Size of the procedural textures")->capture_default_str();
   app.add_option("--dump-textures", o.dump_textures,
                  "Write the textures in use to DIR (albedo.png, normal.png, height.png, px.png ... nz.png)");

@@ -24,6 +24,15 @@
 // lane 4*q + 2*dy + dx is pixel (2*q + dx, dy) of the packet. Lanes of pixels outside
 // the primitive are shaded too ("helper" lanes, as on GPUs) and then discarded, so
 // fragment() must not fault on any input (it may return garbage there).
+//
+// A program with side effects (e.g. one that records what its fragments read) must
+// not count helper lanes. It declares
+//   static constexpr bool kLiveMask = true;
+// and provides instead
+//   template <class F>
+//   Colour fragment(const F* v, const F* dvdx, const F* dvdy, const lanes::Mask<F>& live) const;
+// live is true in exactly the lanes whose pixels are covered and pass the depth test
+// (bool for scalar instances), like GLSL's !gl_HelperInvocation.
 #pragma once
 
 #include <concepts>
@@ -36,5 +45,18 @@ concept Program = requires {
   { P::kVaryings } -> std::convertible_to<int>;
   { P::kDerivatives } -> std::convertible_to<int>;
 } && (P::kDerivatives <= P::kVaryings) && (P::kVaryings >= 0);
+
+/// P takes the mask of live (non-helper) lanes as a fourth fragment() argument.
+template <class P>
+concept WantsLiveMask = requires { requires P::kLiveMask; };
+
+/// Calls prog.fragment<F>, with the live-lane mask if P wants it.
+template <class P, class F, class M>
+inline auto call_fragment(const P& prog, const F* v, const F* dvdx, const F* dvdy, const M& live) {
+  if constexpr (WantsLiveMask<P>)
+    return prog.template fragment<F>(v, dvdx, dvdy, live);
+  else
+    return prog.template fragment<F>(v, dvdx, dvdy);
+}
 
 }  // namespace raster

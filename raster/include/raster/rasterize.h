@@ -51,7 +51,8 @@ struct TileContext {
 
 /// The reference instance of a program: fragment() over double, one lane at a time.
 template <class P>
-concept HasDoubleInstance = requires(const P& p, const double* v) { p.template fragment<double>(v, v, v); };
+concept HasDoubleInstance = requires(const P& p, const double* v) { p.template fragment<double>(v, v, v); } ||
+                            requires(const P& p, const double* v) { p.template fragment<double>(v, v, v, true); };
 
 namespace detail {
 /// Shades the lanes of `cover` one at a time through fragment<double>.
@@ -74,7 +75,7 @@ inline void shade_lanes_double(const P& prog, const vfloat* v, const vfloat* dvd
       double dv[N > 0 ? N : 1], dx[K > 0 ? K : 1], dy[K > 0 ? K : 1];
       for (int i = 0; i < N; ++i) dv[i] = lv[i][l];
       for (int i = 0; i < K; ++i) dx[i] = ldx[i][l], dy[i] = ldy[i][l];
-      const auto c = prog.template fragment<double>(dv, dx, dy);
+      const auto c = call_fragment(prog, dv, dx, dy, true);
       o[0][l] = float(c.r), o[1][l] = float(c.g), o[2][l] = float(c.b), o[3][l] = float(c.a);
     }
     out.r = vfloat::load_aligned(o[0]);
@@ -174,7 +175,7 @@ template <class P, int N, bool kFloat, bool kRef>
     dvdy[i] = xsimd::fnma(v[i], pl.w[2], pl.v[i][2]) * dscale;
   }
 
-  auto c = prog.template fragment<vfloat>(v, dvdx, dvdy);
+  auto c = call_fragment(prog, v, dvdx, dvdy, cover);
   if constexpr (kRef) shade_lanes_double<P, N, K>(prog, v, dvdx, dvdy, cover, c);
 
   // Write under the mask.
@@ -410,11 +411,11 @@ void raster_line(const P& prog, const LineSetup<N>& l, const TileContext& tc) {
     if constexpr (kRef && HasDoubleInstance<P>) {
       double vd[N > 0 ? N : 1], d[P::kDerivatives > 0 ? P::kDerivatives : 1] = {};
       for (int k = 0; k < N; ++k) vd[k] = v[k];
-      const auto c = prog.template fragment<double>(vd, d, d);
+      const auto c = call_fragment(prog, vd, d, d, true);
       rgba[0] = float(c.r), rgba[1] = float(c.g), rgba[2] = float(c.b), rgba[3] = float(c.a);
     } else {
       float d[P::kDerivatives > 0 ? P::kDerivatives : 1] = {};
-      const auto c = prog.template fragment<float>(v, d, d);
+      const auto c = call_fragment(prog, v, d, d, true);
       rgba[0] = c.r, rgba[1] = c.g, rgba[2] = c.b, rgba[3] = c.a;
     }
     tb.colour8[idx] = pack_rgba8(rgba);

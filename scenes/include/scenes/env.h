@@ -43,6 +43,7 @@ struct EnvFrameStats {
   int facesRendered = 0;  ///< cube faces rendered (0..6)
   int levelsBuilt = 0;    ///< mip levels built above level 0
   uint32_t faceMask = 0;  ///< bit f: face f rendered
+  int cubeSize = 0;       ///< face size rendered (SceneOptions::cube_size unless adaptive_cube)
 };
 
 /// The env scene; SceneOptions: helpers, sky_dir (loaded with textures::loadCubeMap;

@@ -23,9 +23,13 @@ struct SceneOptions {
   std::string height_map;    ///< bump: replace the procedural height map
   std::string sky_dir;       ///< env: directory with px, nx, py, ny, pz, nz images
   int cube_size = 512;       ///< env: cube-map face size
+  /// env: render the cube faces at cube_size >> L, L the finest mip level the visible
+  /// sphere fragments sample (found by a feedback pass each frame); a quality knob:
+  /// the image changes (a smaller map rendered, not the box-filtered larger one)
+  bool adaptive_cube = false;
   int texture_size = 512;    ///< procedural texture size
   std::string filter = "trilinear";  ///< texture filter: nearest, bilinear, trilinear
-  bool fast_pow = false;     ///< specular powers by repeated squaring (bump) instead of pow
+  bool fast_pow = false;     ///< specular powers by repeated squaring (bump, env) instead of pow
 };
 
 /// Per-frame quality settings, set by the supersampling/reference driver.

@@ -217,13 +217,17 @@ struct SkyFaceProgram {
 };
 
 /// What EnvFeedbackProgram found: bit f of faces = face f (or, for a lookup near a
-/// face border, one of its four neighbours) is read; maxLevel = highest mip level read.
+/// face border, one of its four neighbours) is read; maxLevel = highest mip level read;
+/// minLevel = finest level read (kNone while no fragment has been recorded).
 struct CubeFeedback {
+  static constexpr int32_t kNone = 1 << 30;
   std::atomic<uint32_t> faces{0};
   std::atomic<int32_t> maxLevel{0};
+  std::atomic<int32_t> minLevel{kNone};
   void reset() {
     faces.store(0, std::memory_order_relaxed);
     maxLevel.store(0, std::memory_order_relaxed);
+    minLevel.store(kNone, std::memory_order_relaxed);
   }
 };
 
@@ -237,11 +241,13 @@ struct CubeFeedback {
 ///    n - 1 or n) marks the four neighbouring faces too (the border texels and
 ///    corners of a bordered level are copies of, or averages over, the neighbours);
 ///  - a non-finite direction or LOD marks every face and level.
+/// Helper lanes (pixels outside the sphere or behind what is drawn) are not recorded.
 /// The colour output is garbage; render it into a target without planes.
 struct EnvFeedbackProgram {
   using Vertex = MeshVertex;
   static constexpr int kVaryings = EnvProgram::kVaryings;
   static constexpr int kDerivatives = EnvProgram::kDerivatives;
+  static constexpr bool kLiveMask = true;  // helper lanes are not recorded (raster/program.h)
 
   EnvProgram env;
   CubeFeedback* out = nullptr;
@@ -249,7 +255,7 @@ struct EnvFeedbackProgram {
   void vertex(const Vertex& in, float clip[4], float* v) const { env.vertex(in, clip, v); }
 
   template <class F>
-  lanes::Rgba<F> fragment(const F* v, const F* dvdx, const F* dvdy) const {
+  lanes::Rgba<F> fragment(const F* v, const F* dvdx, const F* dvdy, const lanes::Mask<F>& live) const {
     using V = lanes::Vec3<F>;
     const textures::CubeMap& c = *env.envMap;
     const V dir(v[0], v[1], v[2]);
@@ -261,19 +267,23 @@ struct EnvFeedbackProgram {
     const F lam = lanes::clamp(lod, F(0.f), maxL);
     const F coarse = lanes::min(lanes::floor(lam) + F(1.f), maxL);
     constexpr int W = lanes::kIsScalar<F> ? 1 : lanes::kWidth;
-    alignas(64) float face[W], s[W], t[W], lv[W], lodv[W], dx[W], dy[W], dz[W];
-    store(cc.face, face), store(cc.s, s), store(cc.t, t), store(coarse, lv), store(lod, lodv);
-    store(dir.x, dx), store(dir.y, dy), store(dir.z, dz);
+    alignas(64) float face[W], s[W], t[W], lv[W], fv[W], lodv[W], dx[W], dy[W], dz[W];
+    store(cc.face, face), store(cc.s, s), store(cc.t, t), store(coarse, lv), store(lanes::floor(lam), fv);
+    store(lod, lodv), store(dir.x, dx), store(dir.y, dy), store(dir.z, dz);
+    alignas(64) float alive[W];
+    store(lanes::select(live, F(1.f), F(0.f)), alive);
     uint32_t faces = 0;
-    int32_t maxLevel = 0;
+    int32_t maxLevel = 0, minLevel = CubeFeedback::kNone;
     for (int k = 0; k < W; ++k) {
+      if (alive[k] == 0.f) continue;  // a helper lane: its varyings are extrapolated
       if (!std::isfinite(dx[k]) || !std::isfinite(dy[k]) || !std::isfinite(dz[k]) || std::isnan(lodv[k])) {
-        faces = 0x3F, maxLevel = c.levels() - 1;
+        faces = 0x3F, maxLevel = c.levels() - 1, minLevel = 0;
         continue;
       }
       const int f = std::min(5, std::max(0, int(face[k])));
       const int level = int(lv[k]);
       maxLevel = std::max(maxLevel, level);
+      minLevel = std::min(minLevel, int32_t(fv[k]));
       const float n = float(c.size(level));
       const float x0 = std::floor(s[k] * n + 0.5f), y0 = std::floor(t[k] * n + 0.5f);
       const bool interior = x0 >= 2.f && x0 <= n - 2.f && y0 >= 2.f && y0 <= n - 2.f;
@@ -283,6 +293,9 @@ struct EnvFeedbackProgram {
       out->faces.fetch_or(faces, std::memory_order_relaxed);
     int32_t cur = out->maxLevel.load(std::memory_order_relaxed);
     while (maxLevel > cur && !out->maxLevel.compare_exchange_weak(cur, maxLevel, std::memory_order_relaxed)) {
+    }
+    cur = out->minLevel.load(std::memory_order_relaxed);
+    while (minLevel < cur && !out->minLevel.compare_exchange_weak(cur, minLevel, std::memory_order_relaxed)) {
     }
     return {lod, lod, lod, F(1.f)};
   }
