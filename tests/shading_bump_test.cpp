@@ -232,4 +232,10 @@ TEST(Bump, ScalarAndSimdProgramsAgree) {
   auto fast = planeProgram<NormalMapProgram>(0.f, bricks.albedo, bricks.normal, bricks.height);
   fast.specularPow = SpecularPow::Squaring;
   expectScalarSimdAgree(fast, 4);
+  // every fast knob in the SIMD instance (the scalar one stays exact for rsqrt)
+  auto all = planeProgram<ParallaxProgram>(20.f, bricks.albedo, bricks.normal, bricks.height);
+  all.specularPow = SpecularPow::Squaring;
+  all.fastRsqrt = true;
+  all.sampler.fastLog2 = true;
+  expectScalarSimdAgree(all, 5);
 }

@@ -270,6 +270,10 @@ TEST(EnvPrograms, ScalarAndSimdInstancesAgree) {
   EXPECT_LE(maxLaneDifference(phong, rng, 20.f, 0.f, 2000), 1e-5f);
   phong.specularPow = shading::SpecularPow::Squaring;
   EXPECT_LE(maxLaneDifference(phong, rng, 20.f, 0.f, 2000), 1e-5f);
+  phong.fastRsqrt = true;  // the scalar instance stays exact: the knob's error
+  EXPECT_LE(maxLaneDifference(phong, rng, 20.f, 0.f, 2000), 1e-5f);
+  env.sampler.fastLog2 = true;
+  EXPECT_LE(maxLaneDifference(env, rng, 1.f, 0.05f, 2000), 1e-4f);
 }
 
 // Repeated squaring for the exponent 30 (--fast-pow) against the double pow, in the

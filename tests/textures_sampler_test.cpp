@@ -1,7 +1,9 @@
 // Tests of Texture2D, its mip chain and the 2D sampler (scalar reference and SIMD).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -290,4 +292,74 @@ TEST(Sampler, ScalarAndSimdAgreeOnRandomInputs) {
           }
         }
       }
+}
+
+// ---- fast approximations (the --fast-rsqrt and --fast-log2 knobs) ----------------
+
+// rsqrtFast (estimate + one Newton step) against the double 1/sqrt over 60 octaves:
+// relative error below 5e-7; exact in scalar instances.
+TEST(FastApproximations, RsqrtRelativeError) {
+  double worst = 0.0;
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<float> m(1.f, 2.f);
+  for (int i = 0; i < 200000; i += lanes::kWidth) {
+    alignas(64) float x[lanes::kWidth], y[lanes::kWidth];
+    for (int l = 0; l < lanes::kWidth; ++l) x[l] = std::ldexp(m(rng), (i / lanes::kWidth) % 61 - 30);
+    lanes::rsqrtFast(vfloat::load_aligned(x)).store_aligned(y);
+    for (int l = 0; l < lanes::kWidth; ++l) {
+      const double ref = 1.0 / std::sqrt(double(x[l]));
+      worst = std::max(worst, std::abs(y[l] - ref) / ref);
+    }
+  }
+  std::printf("rsqrtFast: max relative error %.3g\n", worst);
+  EXPECT_LT(worst, 5e-7);
+  EXPECT_EQ(lanes::rsqrtFast(4.f), 0.5f);
+  // normalize(a, true) is a unit vector to the same precision
+  const auto n = lanes::normalize(lanes::Vec3<vfloat>(vfloat(3.f), vfloat(4.f), vfloat(12.f)), true);
+  EXPECT_NEAR(n.x.get(0), 3.f / 13.f, 2e-7f);
+  EXPECT_NEAR(n.z.get(0), 12.f / 13.f, 5e-7f);
+}
+
+// log2Fast against std::log2 from 1e-30 to 1e30: absolute error below 1.5e-4, exact
+// at powers of two; scalar and SIMD instances agree; the LOD's special inputs stay
+// finite or clamp as documented.
+TEST(FastApproximations, Log2AbsoluteError) {
+  double worst = 0.0;
+  float worstScalarSimd = 0.f;
+  for (int i = 0; i < 400000; i += lanes::kWidth) {
+    alignas(64) float x[lanes::kWidth], y[lanes::kWidth];
+    for (int l = 0; l < lanes::kWidth; ++l) x[l] = std::pow(10.f, -30.f + 60.f * float(i + l) / 400000.f);
+    lanes::log2Fast(vfloat::load_aligned(x)).store_aligned(y);
+    for (int l = 0; l < lanes::kWidth; ++l) {
+      if (!std::isnormal(x[l])) continue;
+      worst = std::max(worst, std::abs(double(y[l]) - std::log2(double(x[l]))));
+      worstScalarSimd = std::max(worstScalarSimd, std::abs(lanes::log2Fast(x[l]) - y[l]));
+    }
+  }
+  std::printf("log2Fast: max absolute error %.3g, scalar vs SIMD %.3g\n", worst, double(worstScalarSimd));
+  EXPECT_LT(worst, 1.5e-4);
+  EXPECT_LE(worstScalarSimd, 1e-6f);
+  for (int e = -20; e <= 20; ++e) EXPECT_EQ(lanes::log2Fast(std::ldexp(1.f, e)), float(e));
+  EXPECT_EQ(lanes::log2Fast(0.f), -127.f);
+  EXPECT_EQ(lanes::log2Fast(std::numeric_limits<float>::infinity()), 128.f);
+  EXPECT_EQ(lanes::log2Fast(8.0), 3.0);  // double: std::log2
+}
+
+// A trilinear lookup with the fast LOD differs from the exact one by the LOD error
+// times a texel difference: below 1e-4 on a texture whose neighbouring levels differ.
+TEST(FastApproximations, TrilinearWithFastLodIsClose) {
+  const Texture2D t = gradientTexture(64, 64);
+  Sampler exact = makeSampler(Filter::Trilinear, Wrap::Repeat), fast = exact;
+  fast.fastLog2 = true;
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> uv(0.f, 1.f), d(0.f, 0.2f);
+  float worst = 0.f;
+  for (int i = 0; i < 20000; ++i) {
+    const float u = uv(rng), v = uv(rng), a = d(rng), b = d(rng);
+    const Rgba<float> p = sample(t, exact, u, v, a, 0.f, 0.f, b);
+    const Rgba<float> q = sample(t, fast, u, v, a, 0.f, 0.f, b);
+    worst = std::max({worst, std::abs(p.r - q.r), std::abs(p.g - q.g), std::abs(p.b - q.b)});
+  }
+  std::printf("trilinear, fast LOD vs exact: max difference %.3g\n", double(worst));
+  EXPECT_LT(worst, 1e-4f);
 }

@@ -25,6 +25,8 @@ class BumpScene final : public Scene {
     uniforms_.sampler.filter = parse_filter(o.filter);
     uniforms_.sampler.wrapS = uniforms_.sampler.wrapT = textures::Wrap::Repeat;
     uniforms_.specularPow = o.fast_pow ? shading::SpecularPow::Squaring : shading::SpecularPow::Exact;
+    uniforms_.fastRsqrt = o.fast_rsqrt;
+    uniforms_.sampler.fastLog2 = o.fast_log2;
     uniforms_.albedo = &albedo_;
     uniforms_.normalMap = &normal_;
     uniforms_.heightMap = &height_;

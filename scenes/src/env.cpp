@@ -89,7 +89,9 @@ class EnvScene final : public Scene {
       : helpers_(o.helpers),
         filter_(parse_filter(o.filter)),
         specularPow_(o.fast_pow ? shading::SpecularPow::Squaring : shading::SpecularPow::Exact),
-        adaptive_(o.adaptive_cube) {
+        adaptive_(o.adaptive_cube),
+        fastRsqrt_(o.fast_rsqrt),
+        fastLog2_(o.fast_log2) {
     if (o.cube_size < 1 || o.cube_size > textures::kMaxTextureSize)
       throw std::runtime_error("env: cube_size " + std::to_string(o.cube_size) + " is out of range (1.." +
                                std::to_string(textures::kMaxTextureSize) + ")");
@@ -141,6 +143,7 @@ class EnvScene final : public Scene {
     env.cameraPosition = camera_.position;
     env.envMap = &cube_;
     env.sampler.filter = filter_;
+    env.sampler.fastLog2 = fastLog2_;
     stats_ = {};
 
     // (a) the cube pass only when a sphere pixel can exist
@@ -220,6 +223,7 @@ class EnvScene final : public Scene {
     phong.normalMatrix = normalMatrix(phong.model);
     phong.colour = colourFromHex(0xFF0000);
     phong.specularPow = specularPow_;
+    phong.fastRsqrt = fastRsqrt_;
     f.draw(r, phong, std::span(knot_.vertices), std::span(knot_.indices), solid);
     phong.model = glm::translate(glm::mat4(1.f), glm::vec3(-15.f, -5.f, 0.f));
     phong.normalMatrix = normalMatrix(phong.model);
@@ -237,6 +241,7 @@ class EnvScene final : public Scene {
       sky.viewProj = vp;
       sky.sky = &sky_;
       sky.sampler.filter = filter_;
+      sky.sampler.fastLog2 = fastLog2_;
       f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices), box);
     } else {
       // one draw per box face, each on its known cube face (SkyFaceProgram)
@@ -244,6 +249,7 @@ class EnvScene final : public Scene {
       sky.viewProj = vp;
       sky.sky = &sky_;
       sky.sampler.filter = filter_;
+      sky.sampler.fastLog2 = fastLog2_;
       for (int face = 0; face < 6; ++face) {
         sky.face = face;
         f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices).subspan(size_t(6 * face), 6), box);
@@ -256,6 +262,7 @@ class EnvScene final : public Scene {
   textures::Filter filter_ = textures::Filter::Trilinear;
   shading::SpecularPow specularPow_ = shading::SpecularPow::Exact;
   bool adaptive_ = false;  ///< SceneOptions::adaptive_cube
+  bool fastRsqrt_ = false, fastLog2_ = false;
   EnvSkips skips_{};
   EnvFrameStats stats_{};
   Camera camera_;

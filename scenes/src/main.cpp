@@ -140,6 +140,10 @@ int main(int argc, char** argv) {
                                   "reference 64)");
   app.add_option("--filter", o.scene_opts.filter, "Texture filter: nearest, bilinear, trilinear")->capture_default_str();
   app.add_flag("--fast-pow", o.scene_opts.fast_pow, "bump, env: specular power by repeated squaring instead of pow");
+  app.add_flag("--fast-rsqrt", o.scene_opts.fast_rsqrt,
+               "Normalize with the hardware 1/sqrt estimate + one Newton step (relative error < 5e-7)");
+  app.add_flag("--fast-log2", o.scene_opts.fast_log2,
+               "bump, env: texture LOD with a polynomial log2 (lambda off by < 1e-4)");
   app.add_option("--albedo", o.scene_opts.albedo, "bump: albedo image file (replaces the procedural bricks)");
   app.add_option("--normal-map", o.scene_opts.normal_map, "bump: tangent-space normal map image file");
   app.add_option("--height-map", o.scene_opts.height_map, "bump: height map image file (grey)");

@@ -30,6 +30,8 @@ struct SceneOptions {
   int texture_size = 512;    ///< procedural texture size
   std::string filter = "trilinear";  ///< texture filter: nearest, bilinear, trilinear
   bool fast_pow = false;     ///< specular powers by repeated squaring (bump, env) instead of pow
+  bool fast_rsqrt = false;   ///< normalizations by lanes::rsqrtFast (toon, bump, env)
+  bool fast_log2 = false;    ///< texture LODs by lanes::log2Fast (bump, env)
 };
 
 /// Per-frame quality settings, set by the supersampling/reference driver.

@@ -48,6 +48,7 @@ struct BumpUniforms {
   const textures::Texture2D* heightMap = nullptr;
   textures::Sampler sampler{};  ///< trilinear, repeat
   SpecularPow specularPow = SpecularPow::Exact;
+  bool fastRsqrt = false;  ///< normalize with lanes::rsqrtFast (--fast-rsqrt)
 };
 
 /// Orthonormal tangent frame of the vertex stage (world space).
@@ -90,9 +91,10 @@ inline lanes::Rgba<F> litFragment(const BumpUniforms& u, F s, F t, const F* dvdx
   const lanes::Rgba<F> base = textures::sample(*u.albedo, u.sampler, s, t, dvdx[0], dvdx[1], dvdy[0], dvdy[1]);
   const lanes::Rgba<F> nm = textures::sample(*u.normalMap, u.sampler, s, t, dvdx[0], dvdx[1], dvdy[0], dvdy[1]);
   const F one(1.f), two(2.f), zero(0.f);
-  const Vec3<F> n = lanes::normalize(Vec3<F>(nm.r * two - one, nm.g * two - one, nm.b * two - one));
-  const Vec3<F> l = lanes::normalize(lv), e = lanes::normalize(ev);
-  const Vec3<F> h = lanes::normalize(l + e);
+  const bool fast = u.fastRsqrt;
+  const Vec3<F> n = lanes::normalize(Vec3<F>(nm.r * two - one, nm.g * two - one, nm.b * two - one), fast);
+  const Vec3<F> l = lanes::normalize(lv, fast), e = lanes::normalize(ev, fast);
+  const Vec3<F> h = lanes::normalize(l + e, fast);
   const F lambert = lanes::max(zero, lanes::dot(n, l));
   const F phong = lanes::max(zero, lanes::dot(n, h));
   const F spec = specularPower(phong, u.shininess, u.specularPow);
@@ -144,7 +146,7 @@ struct ParallaxProgram : BumpUniforms {
   lanes::Vec2<F> parallaxUv(const F* v, const F* dvdx, const F* dvdy) const {
     const F h = textures::sample(*heightMap, sampler, v[0], v[1], dvdx[0], dvdx[1], dvdy[0], dvdy[1]).r;
     const F hsb = lanes::fma(h, F(parallaxScale), F(parallaxBias));
-    const lanes::Vec3<F> e = lanes::normalize(lanes::Vec3<F>(v[5], v[6], v[7]));
+    const lanes::Vec3<F> e = lanes::normalize(lanes::Vec3<F>(v[5], v[6], v[7]), fastRsqrt);
     return {lanes::fma(hsb, e.x, v[0]), lanes::fma(hsb, e.y, v[1])};
   }
   template <class F>

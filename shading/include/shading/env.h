@@ -112,6 +112,7 @@ struct PhongProgram {
   glm::vec3 specular{float(0x11) / 255.f};
   float shininess = 30.f;
   SpecularPow specularPow = SpecularPow::Exact;  ///< shading/power.h
+  bool fastRsqrt = false;                        ///< normalize with lanes::rsqrtFast (--fast-rsqrt)
 
   void vertex(const Vertex& in, float clip[4], float* v) const {
     const glm::vec4 wp = model * glm::vec4(in.position, 1.f);
@@ -124,10 +125,10 @@ struct PhongProgram {
   template <class F>
   lanes::Rgba<F> fragment(const F* v, const F*, const F*) const {
     using V = lanes::Vec3<F>;
-    const V n = lanes::normalize(V(v[0], v[1], v[2]));
+    const V n = lanes::normalize(V(v[0], v[1], v[2]), fastRsqrt);
     const V l = detail::splat<F>(lightDirection);
-    const V e = lanes::normalize(detail::splat<F>(eye) - V(v[3], v[4], v[5]));
-    const V h = lanes::normalize(l + e);
+    const V e = lanes::normalize(detail::splat<F>(eye) - V(v[3], v[4], v[5]), fastRsqrt);
+    const V h = lanes::normalize(l + e, fastRsqrt);
     const F zero(0.f);
     const F lambert = lanes::max(zero, lanes::dot(n, l));
     const F nh = lanes::max(zero, lanes::dot(n, h));
@@ -260,7 +261,8 @@ struct EnvFeedbackProgram {
     const textures::CubeMap& c = *env.envMap;
     const V dir(v[0], v[1], v[2]);
     // the LOD and level choice of sampleCube / sampleCubeLod
-    const F lod = textures::cubeLambda(c.size(0), dir, V(dvdx[0], dvdx[1], dvdx[2]), V(dvdy[0], dvdy[1], dvdy[2]));
+    const F lod = textures::cubeLambda(c.size(0), dir, V(dvdx[0], dvdx[1], dvdx[2]), V(dvdy[0], dvdy[1], dvdy[2]),
+                                       env.sampler.fastLog2);
     const textures::CubeCoord<F> cc = textures::cubeFaceCoord(dir);
     const float maxLs = std::min(float(c.levels() - 1), std::max(env.sampler.maxLod, 0.f));
     const F maxL(maxLs);

@@ -29,6 +29,7 @@ struct ToonProgram {
   glm::mat4 mvp{1.f};           // viewProj * model
   glm::mat3 normal_matrix{1.f}; // inverse transpose of model's 3x3
   glm::vec3 light_direction = glm::normalize(glm::vec3(1.f, 1.f, 1.f));
+  bool fast_rsqrt = false;  ///< normalize with lanes::rsqrtFast (--fast-rsqrt)
 
   void vertex(const Vertex& in, float clip[4], float* var) const {
     const glm::vec4 p = mvp * glm::vec4(in.position, 1.f);
@@ -39,7 +40,7 @@ struct ToonProgram {
 
   template <class F>
   lanes::Rgba<F> fragment(const F* v, const F*, const F*) const {
-    const lanes::Vec3<F> n = lanes::normalize(lanes::Vec3<F>(v[0], v[1], v[2]));
+    const lanes::Vec3<F> n = lanes::normalize(lanes::Vec3<F>(v[0], v[1], v[2]), fast_rsqrt);
     const F d = lanes::dot(n, lanes::Vec3<F>(F(light_direction.x), F(light_direction.y), F(light_direction.z)));
     return toon_band(d);
   }

@@ -190,8 +190,9 @@ inline F cubeRho2(int size, const lanes::Vec3<F>& d, const lanes::Vec3<F>& dx, c
 
 /// GL lambda = log2(rho) of a cube lookup (see cubeRho2).
 template <class F>
-inline F cubeLambda(int size, const lanes::Vec3<F>& d, const lanes::Vec3<F>& dx, const lanes::Vec3<F>& dy) {
-  return F(0.5f) * lanes::log2(cubeRho2(size, d, dx, dy));
+inline F cubeLambda(int size, const lanes::Vec3<F>& d, const lanes::Vec3<F>& dx, const lanes::Vec3<F>& dy,
+                    bool fastLog2 = false) {
+  return F(0.5f) * lodLog2(cubeRho2(size, d, dx, dy), fastLog2);
 }
 
 namespace detail {
@@ -304,7 +305,7 @@ inline lanes::Rgba<F> sampleCube(const CubeMap& c, const Sampler& smp, const lan
   // Magnified everywhere (rho <= 1, lambda <= 0, clamped to level 0): log2 not needed.
   const F rho2 = cubeRho2(c.size(0), dir, ddx, ddy);
   if (lanes::all(rho2 <= F(1.f))) return sampleCubeLod(c, smp, dir, F(0.f));
-  return sampleCubeLod(c, smp, dir, F(0.5f) * lanes::log2(rho2));
+  return sampleCubeLod(c, smp, dir, F(0.5f) * lodLog2(rho2, smp.fastLog2));
 }
 
 /// Lookup on one given face at face coordinates (s, t), with their screen-space
@@ -323,7 +324,7 @@ inline lanes::Rgba<F> sampleCubeFace(const CubeMap& c, const Sampler& smp, int f
   const F n2 = F(float(c.size(0)) * float(c.size(0)));
   const F rho2 = n2 * lanes::max(sx * sx + tx * tx, sy * sy + ty * ty);
   if (lanes::all(rho2 <= F(1.f))) return detail::sampleCubeAt(c, smp, face, cc, F(0.f));
-  return detail::sampleCubeAt(c, smp, face, cc, F(0.5f) * lanes::log2(rho2));
+  return detail::sampleCubeAt(c, smp, face, cc, F(0.5f) * lodLog2(rho2, smp.fastLog2));
 }
 
 }  // namespace textures

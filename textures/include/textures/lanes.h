@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <type_traits>
 
 #include <xsimd/xsimd.hpp>
@@ -108,6 +109,57 @@ inline xsimd::batch<T, A> exp2(const xsimd::batch<T, A>& a) { return xsimd::exp2
 template <class T, class A>
 inline xsimd::batch<T, A> log2(const xsimd::batch<T, A>& a) { return xsimd::log2(a); }
 
+// ---- fast approximations (opt-in quality knobs: --fast-rsqrt, --fast-log2) ----
+// Their errors are measured in tests/textures_sampler_test.cpp (FastApproximations).
+// Double instances (the reference renderer) always take the exact functions.
+
+/// 1/sqrt(x): the hardware estimate (12 bits) refined by one Newton step,
+/// y (1.5 - 0.5 x y^2); relative error < 5e-7 for normal positive x (measured 1.8e-7).
+/// 0 gives +inf (the estimate's) and NaN after the step, like the exact 1/sqrt(0)
+/// times 0 in normalize. Scalar instances return the exact value.
+template <class T, std::enable_if_t<std::is_floating_point_v<T>, int> = 0>
+inline T rsqrtFast(T x) { return T(1) / std::sqrt(x); }
+template <class A>
+inline xsimd::batch<float, A> rsqrtFast(const xsimd::batch<float, A>& x) {
+  const xsimd::batch<float, A> y = xsimd::rsqrt(x);
+  return y * xsimd::fnma(xsimd::batch<float, A>(0.5f) * x, y * y, xsimd::batch<float, A>(1.5f));
+}
+
+namespace detail {
+// log2(1 + t) on [0, 1] as t (c1 + t (c2 + t (c3 + t c4))), fitted (weighted least
+// squares, p(1) = 1 so it is continuous across powers of two): max error 1.2e-4.
+inline constexpr float kLog2C1 = 1.43872525f, kLog2C2 = -0.67778152f, kLog2C3 = 0.32118536f,
+                       kLog2C4 = -0.08212908f;
+}  // namespace detail
+/// log2(x) from the exponent bits and a degree-4 polynomial of the mantissa: absolute
+/// error < 1.5e-4 for normal positive x (a mip LOD off by < 1e-4). 0 and denormals
+/// give about -127, +inf gives 128, negative x and NaN garbage (LOD callers clamp).
+/// Double instances return std::log2.
+inline float log2Fast(float x) {
+  uint32_t b;
+  std::memcpy(&b, &x, 4);
+  const float e = float(int32_t(b >> 23 & 0xFFu) - 127);
+  const uint32_t mb = (b & 0x7FFFFFu) | 0x3F800000u;
+  float m;
+  std::memcpy(&m, &mb, 4);
+  const float t = m - 1.f;
+  using namespace detail;
+  return std::fma(t, std::fma(t, std::fma(t, std::fma(t, kLog2C4, kLog2C3), kLog2C2), kLog2C1), e);
+}
+inline double log2Fast(double x) { return std::log2(x); }
+template <class A>
+inline xsimd::batch<float, A> log2Fast(const xsimd::batch<float, A>& x) {
+  using Fb = xsimd::batch<float, A>;
+  using Ib = xsimd::batch<int32_t, A>;
+  const Ib b = xsimd::bitwise_cast<Ib>(x);
+  const Fb e = xsimd::to_float(((b >> 23) & Ib(0xFF)) - Ib(127));
+  const Fb m = xsimd::bitwise_cast<Fb>((b & Ib(0x7FFFFF)) | Ib(0x3F800000));
+  const Fb t = m - Fb(1.f);
+  using namespace detail;
+  const Fb p = xsimd::fma(t, xsimd::fma(t, xsimd::fma(t, Fb(kLog2C4), Fb(kLog2C3)), Fb(kLog2C2)), Fb(kLog2C1));
+  return xsimd::fma(t, p, e);
+}
+
 template <class F>
 inline F clamp(F x, F lo, F hi) { return lanes::min(lanes::max(x, lo), hi); }
 template <class F>
@@ -174,6 +226,11 @@ inline Vec3<F> cross(const Vec3<F>& a, const Vec3<F>& b) {
 // GLSL normalize; a zero vector gives NaN as in GLSL (callers that can see one guard it).
 template <class F>
 inline Vec3<F> normalize(const Vec3<F>& a) { return a * lanes::rsqrt(lanes::dot(a, a)); }
+/// normalize with rsqrtFast (--fast-rsqrt), or the exact one when fast is false.
+template <class F>
+inline Vec3<F> normalize(const Vec3<F>& a, bool fast) {
+  return fast ? a * lanes::rsqrtFast(lanes::dot(a, a)) : normalize(a);
+}
 // GLSL reflect(I, N) = I - 2 dot(N, I) N, N assumed unit length.
 template <class F>
 inline Vec3<F> reflect(const Vec3<F>& i, const Vec3<F>& n) { return i - n * (F(2) * dot(n, i)); }

@@ -41,15 +41,23 @@ struct Sampler {
   Wrap wrapS = Wrap::Repeat;  ///< along u (x)
   Wrap wrapT = Wrap::Repeat;  ///< along v (y)
   float maxLod = 1000.f;      ///< upper clamp of the level of detail
+  /// LOD with lanes::log2Fast instead of log2 (--fast-log2; lambda off by < 1e-4)
+  bool fastLog2 = false;
 };
+
+/// log2 for a LOD: exact, or lanes::log2Fast.
+template <class F>
+inline F lodLog2(F x, bool fast) {
+  return fast ? lanes::log2Fast(x) : lanes::log2(x);
+}
 
 /// GL's lambda for a level-0 size of width x height texels (see header comment).
 template <class F>
-inline F mipLambda(int width, int height, F dudx, F dvdx, F dudy, F dvdy) {
+inline F mipLambda(int width, int height, F dudx, F dvdx, F dudy, F dvdy, bool fastLog2 = false) {
   const F w = F(float(width)), h = F(float(height));
   const F ax = dudx * w, ay = dvdx * h, bx = dudy * w, by = dvdy * h;
   const F rho2 = lanes::max(ax * ax + ay * ay, bx * bx + by * by);
-  return F(0.5f) * lanes::log2(rho2);
+  return F(0.5f) * lodLog2(rho2, fastLog2);
 }
 
 namespace detail {
@@ -242,7 +250,8 @@ inline lanes::Rgba<F> sampleLod(const Texture2D& t, const Sampler& s, F u, F v, 
 /// Lookup with the LOD computed from the screen-space derivatives of (u, v).
 template <class F>
 inline lanes::Rgba<F> sample(const Texture2D& t, const Sampler& s, F u, F v, F dudx, F dvdx, F dudy, F dvdy) {
-  const F lod = s.filter == Filter::Trilinear ? mipLambda(t.width(), t.height(), dudx, dvdx, dudy, dvdy) : F(0.f);
+  const F lod =
+      s.filter == Filter::Trilinear ? mipLambda(t.width(), t.height(), dudx, dvdx, dudy, dvdy, s.fastLog2) : F(0.f);
   return sampleLod(t, s, u, v, lod);
 }
 
