@@ -447,6 +447,32 @@ TEST(Raster, WritesNothingOutsideTheImage) {
   for (int i = 0; i < W * H; ++i) ASSERT_EQ(rgba[i], 0xFFFFFFFFu);
 }
 
+// RenderTarget::accumulate adds the frame's float colours (covered pixels and the
+// clear colour of empty tiles alike) to what the buffer holds.
+TEST(Raster, AccumulateAddsTheFloatColours) {
+  Renderer r(2);
+  const int W = 150, H = 70;  // several tiles, some of them empty
+  const std::vector<ClipColour::Vertex> v{px(10, 10, W, H, 0.f, 0.25f, 0.5f, 1.f), px(60, 10, W, H, 0.f, 0.25f, 0.5f, 1.f),
+                                          px(10, 60, W, H, 0.f, 0.25f, 0.5f, 1.f)};
+  const std::vector<uint32_t> idx{0, 1, 2};
+  std::vector<float> once(size_t(W) * H * 4, -1.f), twice(size_t(W) * H * 4, 0.f);
+  ClearValues cv;
+  cv.colour[0] = 0.125f, cv.colour[1] = cv.colour[2] = 0.f;
+  for (int k = 0; k < 3; ++k) {
+    RenderTarget t{W, H, nullptr, k == 0 ? once.data() : twice.data(), nullptr};
+    t.accumulate = k == 2;  // twice = store, then add
+    Frame f;
+    f.begin(t, cv);
+    DrawState st;
+    st.cull = CullMode::kNone;
+    f.draw(r, ClipColour{}, std::span(v), std::span(idx), st);
+    f.render(r);
+  }
+  for (size_t i = 0; i < once.size(); ++i) ASSERT_EQ(twice[i], 2.f * once[i]) << i;
+  EXPECT_EQ(once[4 * (20 * W + 20) + 1], 0.5f);   // inside the triangle
+  EXPECT_EQ(once[4 * (60 * W + 140)], 0.125f);    // an empty tile: the clear colour
+}
+
 TEST(Raster, ColourConversionRoundsHalfUpAndClamps) {
   EXPECT_EQ(raster::to_unorm8(0.3f), 77);  // 76.5 rounds up here (GL drivers: 76)
   EXPECT_EQ(raster::to_unorm8(0.f), 0);

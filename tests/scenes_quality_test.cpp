@@ -45,6 +45,35 @@ TEST(Quality, SeedMatchesDoubleReferenceAtOneSample) {
   }
 }
 
+// A later sample of a supersampled frame (RenderSettings::same_frame) reuses the env
+// cube pass: the image is the one a fresh scene renders for that sample.
+TEST(Quality, SameFrameSamplesReuseWorkWithoutChangingTheImage) {
+  raster::Renderer r(2);
+  scenes::RenderSettings first, later;
+  first.jitter_x = 0.25f, first.jitter_y = -0.25f;
+  later.jitter_x = -0.375f, later.jitter_y = 0.125f;
+  later.same_frame = true;
+  auto reused = scenes::make_scene("env", {});
+  scenes::FrameImage a(160, 90, false), b(160, 90, false);
+  reused->set_render_settings(first);
+  reused->render(r, a.target(), 1.0);
+  reused->set_render_settings(later);
+  reused->render(r, a.target(), 1.0);
+  auto fresh = scenes::make_scene("env", {});
+  later.same_frame = false;
+  fresh->set_render_settings(later);
+  fresh->render(r, b.target(), 1.0);
+  EXPECT_EQ(a.rgba8, b.rgba8);
+  // and at another time the flag does not reuse a stale cube map
+  later.same_frame = true;
+  reused->set_render_settings(later);
+  reused->render(r, a.target(), 2.0);
+  later.same_frame = false;
+  fresh->set_render_settings(later);
+  fresh->render(r, b.target(), 2.0);
+  EXPECT_EQ(a.rgba8, b.rgba8);
+}
+
 // Error of N samples against a 256-sample reference falls as N grows (stratified
 // box filtering: roughly as N^-3/4 on edges).
 TEST(Quality, ReferenceConvergesWithSamples) {

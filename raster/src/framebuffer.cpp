@@ -20,7 +20,10 @@ void fill_tile(const RenderTarget& target, const ClearValues& cv, int x0, int y0
   for (int y = 0; y < h; ++y) {
     if (target.rgba8) std::fill_n(target.rgba8 + size_t(y0 + y) * target.rgba8_stride() + x0, w, c8);
     const size_t base = size_t(y0 + y) * target.width + x0;
-    if (target.rgba32f)
+    if (target.rgba32f && target.accumulate)
+      for (int x = 0; x < w; ++x)
+        for (int c = 0; c < 4; ++c) target.rgba32f[4 * (base + x) + c] += cv.colour[c];
+    else if (target.rgba32f)
       for (int x = 0; x < w; ++x)
         for (int c = 0; c < 4; ++c) target.rgba32f[4 * (base + x) + c] = cv.colour[c];
     if (target.depth) std::fill_n(target.depth + base, w, cv.depth);
@@ -58,8 +61,10 @@ void write_tile(const TileBuffers& tb, const RenderTarget& target, int x0, int y
           const size_t o = size_t(y0 + y) * target.width + x0 + x;
           if (target.rgba32f) {
             float* d = target.rgba32f + 4 * o;
-            d[0] = tb.colourf[0][idx + l], d[1] = tb.colourf[1][idx + l];
-            d[2] = tb.colourf[2][idx + l], d[3] = tb.colourf[3][idx + l];
+            if (target.accumulate)
+              for (int c = 0; c < 4; ++c) d[c] += tb.colourf[c][idx + l];
+            else
+              for (int c = 0; c < 4; ++c) d[c] = tb.colourf[c][idx + l];
           }
           if (target.depth) target.depth[o] = tb.depth[idx + l];
         }

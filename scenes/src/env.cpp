@@ -146,8 +146,14 @@ class EnvScene final : public Scene {
     env.sampler.fastLog2 = fastLog2_;
     stats_ = {};
 
-    // (a) the cube pass only when a sphere pixel can exist
-    if (!skips_.frustum || sphereMayBeVisible(vp, centre, 5.f * 1.001f)) {
+    // a later sample of a supersampled frame: the cube map of the first is still valid
+    // (the cube pass does not depend on the main view's jitter)
+    const bool reuse = settings_.same_frame && lastCube_ && lastCubeTime_ == t;
+    if (reuse) {
+      env.envMap = lastCube_;
+      stats_ = lastCubeStats_;
+    } else if (!skips_.frustum || sphereMayBeVisible(vp, centre, 5.f * 1.001f)) {
+      // (a) the cube pass only when a sphere pixel can exist
       uint32_t faceMask = 0x3F;
       int lastLevel = cube_.levels() - 1;
       if (skips_.faces || skips_.mips || adaptive_) {
@@ -196,6 +202,9 @@ class EnvScene final : public Scene {
       stats_.faceMask = faceMask;
       stats_.facesRendered = __builtin_popcount(faceMask);
       stats_.levelsBuilt = std::max(0, lastLevel);
+      lastCube_ = cube, lastCubeTime_ = t, lastCubeStats_ = stats_;
+    } else {
+      lastCube_ = nullptr;
     }
 
     // the main pass: sphere first, then the world
@@ -270,6 +279,10 @@ class EnvScene final : public Scene {
   HelperLayer helperLayer_;
   textures::CubeMap sky_, cube_;
   std::vector<textures::CubeMap> adaptiveCubes_;  ///< [L]: faces cube_size >> L (adaptive_)
+  // the last cube pass (RenderSettings::same_frame reuses it)
+  textures::CubeMap* lastCube_ = nullptr;
+  double lastCubeTime_ = 0.0;
+  EnvFrameStats lastCubeStats_{};
   shading::CubeFeedback feedback_;
   raster::Frame frame_, feedbackFrame_;
   std::array<raster::Frame, 6> cubeFrames_;

@@ -30,12 +30,9 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
   }
   const int n = int(std::lround(std::sqrt(double(q.spp))));
   const size_t px = size_t(out.width) * out.height;
-  // Scratch kept across calls: fresh allocations of these sizes cost more in page
-  // faults than the rendering.
-  static thread_local std::unique_ptr<FrameImage> scratch;
-  if (!scratch || scratch->width != out.width || scratch->height != out.height)
-    scratch = std::make_unique<FrameImage>(out.width, out.height, true);
-  FrameImage& sample = *scratch;
+  // The samples' float colours are summed straight into acc by the tile writes
+  // (RenderTarget::accumulate). Kept across calls: a fresh allocation of this size
+  // costs more in page faults than the rendering.
   static thread_local std::vector<float> acc_storage;  // float: 4096 samples of [0, 1] lose < 1e-4
   acc_storage.resize(px * 4);
   float* const acc = acc_storage.data();  // (the parallel loops below run on other threads)
@@ -50,18 +47,13 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
     for (int i = 0; i < n; ++i) {
       rs.jitter_x = (float(i) + next()) / float(n) - 0.5f;
       rs.jitter_y = (float(j) + next()) / float(n) - 0.5f;
+      rs.same_frame = i > 0 || j > 0;
       scene.set_render_settings(rs);
-      scene.render(r, sample.target(), t);
-      if (i == 0 && j == 0) {
-        std::copy(sample.rgba32f.begin(), sample.rgba32f.end(), acc);
-      } else {
-        r.arena().execute([&] {
-          tbb::parallel_for(tbb::blocked_range<size_t>(0, px * 4, 1 << 16), [&](const tbb::blocked_range<size_t>& b) {
-            for (size_t k = b.begin(); k < b.end(); ++k) acc[k] += sample.rgba32f[k];
-          });
-        });
-      }
-      if (i == 0 && j == 0 && !out.depth.empty()) out.depth = sample.depth;
+      const bool first = i == 0 && j == 0;
+      raster::RenderTarget target{out.width, out.height, nullptr, acc,
+                                  first && !out.depth.empty() ? out.depth.data() : nullptr};
+      target.accumulate = !first;  // the first sample stores, the others add
+      scene.render(r, target, t);
     }
   const float inv = 1.f / float(q.spp);
   r.arena().execute([&] {

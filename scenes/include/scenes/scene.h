@@ -37,6 +37,10 @@ struct SceneOptions {
 /// Per-frame quality settings, set by the supersampling/reference driver.
 struct RenderSettings {
   float jitter_x = 0.f, jitter_y = 0.f;  ///< sample offset from the pixel centre, in pixels
+  /// Set by the supersampling driver for every sample of a frame after the first:
+  /// only the jitter changed since the last render() (same t, same target), so work
+  /// that does not depend on the main view (the env cube pass) may be reused.
+  bool same_frame = false;
   raster::FrameOptions frame;            ///< reference shading, derivative scale
 };
 
