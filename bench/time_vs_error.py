@@ -10,6 +10,7 @@ docs/time_vs_error.csv and one plot per scene, docs/time_vs_error_<scene>.png
 for the plots (Debian package); the CSV is written without it.
 
 Usage: bench/time_vs_error.py [--exe build/scenes/raster-render] [--width 1920 --height 1080]
+                              [--llvmpipe-json llvmpipe.jsonl]  (bench_llvmpipe's output)
 """
 import argparse
 import csv
@@ -22,6 +23,7 @@ import tempfile
 KNOBS = {
     "toon": [
         ("seed", []),
+        ("fast-rsqrt", ["--fast-rsqrt"]),
         ("spp4", ["--spp", "4"]),
         ("spp16", ["--spp", "16"]),
         ("forward", ["--shading", "forward"]),
@@ -32,6 +34,9 @@ KNOBS = {
         ("nearest", ["--filter", "nearest"]),
         ("bilinear", ["--filter", "bilinear"]),
         ("fast-pow", ["--fast-pow"]),
+        ("fast-rsqrt", ["--fast-rsqrt"]),
+        ("fast-log2", ["--fast-log2"]),
+        ("fast-all", ["--fast-pow", "--fast-rsqrt", "--fast-log2"]),
         ("spp4", ["--spp", "4"]),
         ("spp16", ["--spp", "16"]),
         ("forward", ["--shading", "forward"]),
@@ -42,9 +47,15 @@ KNOBS = {
         ("cube128", ["--cube-size", "128"]),
         ("cube256", ["--cube-size", "256"]),
         ("cube1024", ["--cube-size", "1024"]),
+        ("adaptive-cube", ["--adaptive-cube"]),
         ("bilinear", ["--filter", "bilinear"]),
+        ("fast-pow", ["--fast-pow"]),
+        ("fast-rsqrt", ["--fast-rsqrt"]),
+        ("fast-log2", ["--fast-log2"]),
+        ("fast-all", ["--fast-pow", "--fast-rsqrt", "--fast-log2"]),
         ("spp4", ["--spp", "4"]),
         ("spp4-cube256", ["--spp", "4", "--cube-size", "256"]),
+        ("spp4-adaptive", ["--spp", "4", "--adaptive-cube"]),
     ],
 }
 
@@ -73,7 +84,18 @@ def main():
     ap.add_argument("--ref-spp", type=int, default=64)
     ap.add_argument("--scenes", default="toon,bump,env")
     ap.add_argument("--out", default="docs")
+    ap.add_argument("--llvmpipe-json", default="",
+                    help="JSON lines of bench_llvmpipe (same size and threads): marks llvmpipe's frame time "
+                         "on the plots and reports the best setting within it")
     a = ap.parse_args()
+    budget = {}
+    if a.llvmpipe_json:
+        with open(a.llvmpipe_json) as f:
+            for line in f:
+                line = line.strip()
+                if line.startswith("{"):
+                    j = json.loads(line)
+                    budget[j["scene"]] = j["llvmpipe_ms_median"]
     os.makedirs(a.out, exist_ok=True)
     tmp = tempfile.mkdtemp(prefix="tve_")
     size = ["--width", str(a.width), "--height", str(a.height), "--time", "1", "--threads", str(a.threads)]
@@ -96,6 +118,16 @@ def main():
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
         w.writeheader()
         w.writerows(rows)
+    # the goal of issue 5: within llvmpipe's frame time, RMS at least 4x below seed's
+    for scene, ms in budget.items():
+        rs = [r for r in rows if r["scene"] == scene]
+        seed = next((r for r in rs if r["setting"] == "seed"), None)
+        within = [r for r in rs if r["ms_median"] <= ms]
+        if seed and within:
+            best = min(within, key=lambda r: r["rms"])
+            print(f"{scene}: llvmpipe {ms:.1f} ms; best setting within it: {best['setting']} "
+                  f"({best['ms_median']:.1f} ms, rms {best['rms']:.5f}) = {seed['rms'] / best['rms']:.2f}x "
+                  f"lower than seed ({seed['rms']:.5f})", file=sys.stderr)
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -113,6 +145,8 @@ def main():
         ax.plot([pts[i][0] for i in fp], [pts[i][1] for i in fp], "o-", color="tab:red", label="Pareto front")
         for r, p in zip(rs, pts):
             ax.annotate(r["setting"], p, textcoords="offset points", xytext=(4, 4), fontsize=8)
+        if scene in budget:
+            ax.axvline(budget[scene], color="tab:blue", linestyle="--", label="llvmpipe frame time")
         ax.set_xlabel(f"median frame time, ms ({a.width}x{a.height}, {a.threads} threads)")
         ax.set_ylabel(f"RMS error vs reference ({a.ref_spp} spp)")
         ax.set_title(f"{scene}: time against error")
