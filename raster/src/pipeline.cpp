@@ -19,7 +19,10 @@ void Frame::render_tile(int tile, TileBuffers& tb, DeferredTile& ds) const {
   }
   tb.clear(clear_, target_.rgba32f != nullptr);
   ds.reset();
-  tb.clear_vis();  // any draw may be deferred
+  // the visibility buffer only when a deferred draw touches the tile
+  bool deferred = false;
+  for (size_t i = 0; i < used_ && !deferred; ++i) deferred = draws_[i]->deferrable() && draws_[i]->touches(tile);
+  if (deferred) tb.clear_vis();
   // Shade what the deferred draws won so far: before a forward draw (lines) and at
   // the end of the tile, so the order of the draws is kept.
   auto flush = [&] {
