@@ -43,8 +43,13 @@ void write_tile(const TileBuffers& tb, const RenderTarget& target, int x0, int y
         alignas(32) uint32_t lanes[kLanes];
         xsimd::swizzle(vuint::load_aligned(tb.colour8 + tile_index(px, py)), perm).store_aligned(lanes);
         const int n = std::min(4, w - px);
-        std::memcpy(row0 + px, lanes, 4 * n);
-        if (row1) std::memcpy(row1 + px, lanes + 4, 4 * n);
+        if (n == 4) {  // constant sizes: one 16-byte store per row
+          std::memcpy(row0 + px, lanes, 16);
+          if (row1) std::memcpy(row1 + px, lanes + 4, 16);
+        } else {
+          std::memcpy(row0 + px, lanes, 4 * size_t(n));
+          if (row1) std::memcpy(row1 + px, lanes + 4, 4 * size_t(n));
+        }
       }
     }
   }
