@@ -23,8 +23,11 @@ struct GoldenDiff {
 };
 
 /// Compares img (rgba8, row 0 on top) with the golden PNG at path; only pixels
-/// inside both images are compared.
+/// inside both images are compared. With WRITE_GOLDEN set in the environment the
+/// frame is first written to path (to regenerate the goldens after an intended
+/// change: WRITE_GOLDEN=1 ctest -R Golden, then look at the images).
 inline GoldenDiff compare_to_golden(const scenes::FrameImage& img, const std::string& path, int tolerance) {
+  if (std::getenv("WRITE_GOLDEN")) scenes::write_image(path, img);
   GoldenDiff d;
   OIIO::ImageBuf golden(path);
   if (!golden.read(0, 0, true, OIIO::TypeDesc::UINT8)) {

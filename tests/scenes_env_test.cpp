@@ -137,7 +137,6 @@ TEST(EnvScene, MatchesGoldenImage) {
   scenes::FrameImage img(160, 90, false);
   s->render(r, img.target(), 1.0);
   const std::string path = std::string(TEST_DATA_DIR) + "/env_160x90_t1.png";
-  if (std::getenv("ENV_WRITE_GOLDEN")) scenes::write_image(path, img);
   const auto g = testing_support::compare_to_golden(img, path, 2);
   ASSERT_TRUE(g.loaded) << g.error;
   ASSERT_EQ(g.width, 160);

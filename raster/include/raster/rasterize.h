@@ -377,8 +377,11 @@ struct LineSetup {
 };
 
 /// Rasterizes a 1-pixel line into the tile. The major axis is stepped one pixel
-/// centre at a time over the half-open span [start, end) of the segment, and the
-/// minor coordinate is floored: segments sharing an end point draw it once.
+/// centre at a time over the half-open span [start, end) of the segment (segments
+/// sharing an end point draw it once), and the minor coordinate picks the pixel it
+/// falls in; exactly on a pixel boundary (a tie GL leaves to the implementation) it
+/// goes to the pixel with the smaller GL window coordinate, as Mesa does: the left
+/// column, or the lower row (the larger image row: rows here run downwards).
 template <class P, int N, bool kTest, bool kWrite, bool kFloat, bool kRef>
 void raster_line(const P& prog, const LineSetup<N>& l, const TileContext& tc) {
   if (l.maxx < tc.x0 || l.minx > tc.x1 || l.maxy < tc.y0 || l.miny > tc.y1) return;
@@ -398,7 +401,7 @@ void raster_line(const P& prog, const LineSetup<N>& l, const TileContext& tc) {
   for (int i = i0; i <= i1; ++i) {
     const float s = (float(i) + 0.5f - a0) / len;  // line parameter
     const float minor = xmajor ? l.ya + s * dy : l.xa + s * dx;
-    const int j = static_cast<int>(std::floor(minor));
+    const int j = xmajor ? static_cast<int>(std::floor(minor)) : static_cast<int>(std::ceil(minor)) - 1;
     const int x = xmajor ? i : j, y = xmajor ? j : i;
     if (x < tc.x0 || x > tc.x1 || y < tc.y0 || y > tc.y1) continue;
     const int idx = tile_index(x - tc.x0, y - tc.y0);
