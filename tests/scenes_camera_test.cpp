@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "scenes/camera.h"
+#include "textures/cubemap.h"
 
 using namespace scenes;
 
@@ -181,9 +182,9 @@ TEST(CubeFace, DirectionsProjectToGLFaceCoordinatesWithRowZeroAtTZero) {
     const float s = 0.5f * (g.sc / g.ma + 1), t = 0.5f * (g.tc / g.ma + 1);
     ++perFace[g.face];
 
-    // the library's own table agrees with the spec
-    const CubeFaceCoord c = cubeFaceFromDirection(d);
-    ASSERT_EQ(c.face, g.face);
+    // the cube maps' table (which the camera follows) agrees with the spec
+    const textures::CubeCoord<float> c = textures::cubeFaceCoord(lanes::Vec3<float>(d.x, d.y, d.z));
+    ASSERT_EQ(int(c.face), g.face);
     EXPECT_NEAR(c.s, s, 1e-6f);
     EXPECT_NEAR(c.t, t, 1e-6f);
 
@@ -212,7 +213,7 @@ TEST(CubeFace, FaceCentresEdgesAndCornersRoundTrip) {
   for (int face = 0; face < 6; ++face) {
     for (float s : st) {
       for (float t : st) {
-        const glm::vec3 d = cubeFaceDirection(face, s, t);
+        const glm::vec3 d = textures::cubeFaceDirection(face, s, t);
         const GLFace g = glCubeTable(d);
         ASSERT_EQ(g.face, face);
         EXPECT_NEAR(0.5f * (g.sc / g.ma + 1), s, 1e-6f);
@@ -258,7 +259,7 @@ TEST(CubeFace, ProjectionFlipsYAndMirrorsWinding) {
   EXPECT_NEAR(a.z, b.z, 1e-6f);
   // a triangle facing the +X cube camera, counter-clockwise as seen by it in the world,
   // comes out clockwise (negative signed area, y up) in NDC under cubeFaceProj
-  const glm::mat4 v = cubeFaceView(kCubePX, glm::vec3(0));
+  const glm::mat4 v = cubeFaceView(textures::kPX, glm::vec3(0));
   // built in the face camera's own space: counter-clockwise for x right, y up
   const glm::vec3 cam[3] = {{0, 0, -2}, {1, 0, -2}, {0, 1, -2}};
   const glm::mat4 inv = glm::inverse(v);

@@ -138,39 +138,4 @@ glm::mat4 cubeFaceProj(float near, float far) {
   return p;
 }
 
-CubeFaceCoord cubeFaceFromDirection(glm::vec3 d) {
-  const float ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
-  int face;
-  float sc, tc, ma;
-  if (ax >= ay && ax >= az) {
-    face = d.x >= 0 ? kCubePX : kCubeNX;
-    sc = d.x >= 0 ? -d.z : d.z;
-    tc = -d.y;
-    ma = ax;
-  } else if (ay >= az) {
-    face = d.y >= 0 ? kCubePY : kCubeNY;
-    sc = d.x;
-    tc = d.y >= 0 ? d.z : -d.z;
-    ma = ay;
-  } else {
-    face = d.z >= 0 ? kCubePZ : kCubeNZ;
-    sc = d.z >= 0 ? d.x : -d.x;
-    tc = -d.y;
-    ma = az;
-  }
-  return {face, 0.5f * (sc / ma + 1.0f), 0.5f * (tc / ma + 1.0f)};
-}
-
-glm::vec3 cubeFaceDirection(int face, float s, float t) {
-  const float sc = 2.0f * s - 1.0f, tc = 2.0f * t - 1.0f;
-  switch (face) {
-    case kCubePX: return {1.0f, -tc, -sc};
-    case kCubeNX: return {-1.0f, -tc, sc};
-    case kCubePY: return {sc, 1.0f, tc};
-    case kCubeNY: return {sc, -1.0f, -tc};
-    case kCubePZ: return {sc, -tc, 1.0f};
-    default: return {-sc, -tc, -1.0f};  // -Z
-  }
-}
-
 }  // namespace scenes

@@ -101,10 +101,11 @@ struct Camera {
 // drawing with cubeFaceProj (kCubeFaceProjMirrors).
 // ---------------------------------------------------------------------------------
 
-/// Cube-map face indices in OpenGL order.
-enum CubeFace : int { kCubePX = 0, kCubeNX = 1, kCubePY = 2, kCubeNY = 3, kCubePZ = 4, kCubeNZ = 5 };
+// Face indices, face selection and (s, t) are the cube maps' own (textures/cubemap.h:
+// textures::CubeFace, textures::cubeFaceCoord, textures::cubeFaceDirection), so the
+// cube camera and the sampler cannot disagree.
 
-/// View matrix of the cube camera for face 0..5 (see above) at centre.
+/// View matrix of the cube camera for face 0..5 (textures::CubeFace order) at centre.
 glm::mat4 cubeFaceView(int face, glm::vec3 centre);
 
 /// 90-degree, aspect-1 perspective with NDC y flipped, so that, with the renderer's
@@ -118,17 +119,5 @@ glm::mat4 cubeFaceProjGL(float near = 0.1f, float far = 1000.0f);
 
 /// cubeFaceProj reverses screen-space winding (it is cubeFaceProjGL with clip y negated).
 inline constexpr bool kCubeFaceProjMirrors = true;
-
-/// Face and (s, t) in [0, 1]^2 of direction d by the GL cube-map table above (ties
-/// between axes broken towards X, then Y). d must be non-zero.
-struct CubeFaceCoord {
-  int face;
-  float s, t;
-};
-CubeFaceCoord cubeFaceFromDirection(glm::vec3 d);
-
-/// Inverse of cubeFaceFromDirection: the (unnormalized, major component +-1)
-/// direction through (s, t) of face.
-glm::vec3 cubeFaceDirection(int face, float s, float t);
 
 }  // namespace scenes
