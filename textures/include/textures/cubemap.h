@@ -216,21 +216,20 @@ inline Texel4<F> cubeBilinearAt(const CubeMap& c, const Face& face, F s, F t, co
   const F x = lanes::fma(s, nf, F(0.5f)), y = lanes::fma(t, nf, F(0.5f));
   const F x0 = lane::clampIndex(lanes::floor(x), nf), y0 = lane::clampIndex(lanes::floor(y), nf);
   const F fx = lanes::clamp(x - x0, F(0.f), F(1.f)), fy = lanes::clamp(y - y0, F(0.f), F(1.f));
-  I origin;
-  if constexpr (kUniformFace && kUniformLevel)
-    origin = I(c.offsetTable()[face * kMaxLevels + level]);
-  else
-    origin = lane::gather(c.offsetTable(), I(face) * kMaxLevels + I(level));
-  const I base = origin + lane::toIndex(y0) * stride + lane::toIndex(x0);
   const int32_t* p = c.texels();
-  I q00, q10, q01, q11;
-  // one face and level: a coherent packet reads one window of rows (no gathers)
+  I q00, q10, q01, q11, origin;
   bool done = false;
-  if constexpr (kUniformFace && kUniformLevel)
-    done = lane::windowPairs(p + c.offsetTable()[face * kMaxLevels + level], c.rowStride(level),
-                             lane::toIndex(x0), lane::toIndex(y0), q00, q10, q01, q11);
+  if constexpr (kUniformFace && kUniformLevel) {
+    // one face and level: a coherent packet reads one window of rows (no gathers)
+    const int32_t o = c.offsetTable()[face * kMaxLevels + level];
+    origin = I(o);
+    done = lane::windowPairs(p + o, c.rowStride(level), lane::toIndex(x0), lane::toIndex(y0), q00, q10, q01, q11);
+  } else {
+    origin = lane::gather(c.offsetTable(), I(face) * kMaxLevels + I(level));
+  }
   // The bordered layout keeps x0 + 1 next to x0, so each row is one texel pair.
   if (!done) {
+    const I base = origin + lane::toIndex(y0) * stride + lane::toIndex(x0);
     lane::gatherPair(p, base, q00, q10);
     lane::gatherPair(p, base + stride, q01, q11);
   }
