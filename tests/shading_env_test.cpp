@@ -276,20 +276,29 @@ TEST(EnvPrograms, ScalarAndSimdInstancesAgree) {
   EXPECT_LE(maxLaneDifference(env, rng, 1.f, 0.05f, 2000), 1e-4f);
 }
 
-// Repeated squaring for the exponent 30 (--fast-pow) against the double pow, in the
-// SIMD instance: measured 5.7e-7 relative at most (4 squarings and 3 products), well
-// below xsimd::pow's 7.5e-6 (next test).
-TEST(Phong, SquaringPowRelativeErrorIsSmall) {
+// Largest relative error of pow30(x) (8 lanes at a time) against the double
+// x^30 over (0, 1] in steps of 2^-16.
+template <class Pow>
+double maxRelativeErrorOfPow30(Pow pow30) {
   double worst = 0.0;
   for (int i = 0; i < (1 << 16); i += W) {
     alignas(64) float x[W], y[W];
     for (int l = 0; l < W; ++l) x[l] = float(i + l + 1) / float(1 << 16);
-    shading::specularPower(lanes::vfloat::load_aligned(x), 30.f, shading::SpecularPow::Squaring).store_aligned(y);
+    pow30(lanes::vfloat::load_aligned(x)).store_aligned(y);
     for (int l = 0; l < W; ++l) {
       const double ref = std::pow(double(x[l]), 30.0);
       if (ref > 1e-30) worst = std::max(worst, std::abs(y[l] - ref) / ref);
     }
   }
+  return worst;
+}
+
+// Repeated squaring for the exponent 30 (--fast-pow) against the double pow, in the
+// SIMD instance: measured 1.4e-6 relative at most (4 squarings and 3 products), well
+// below xsimd::pow's 7.5e-6 (next test).
+TEST(Phong, SquaringPowRelativeErrorIsSmall) {
+  const double worst = maxRelativeErrorOfPow30(
+      [](lanes::vfloat x) { return shading::specularPower(x, 30.f, shading::SpecularPow::Squaring); });
   std::printf("max relative error of x^30 by squaring on (0, 1]: %.3g\n", worst);
   EXPECT_LT(worst, 2e-6);
 }
@@ -298,16 +307,7 @@ TEST(Phong, SquaringPowRelativeErrorIsSmall) {
 // the largest relative error (measured: 7.5e-6, about 60 float ulps, from exp(30 log x))
 // stays below 1e-5; times the specular weight 0x11/255 that is < 7e-7 absolute.
 TEST(Phong, SimdPowRelativeErrorIsSmall) {
-  double worst = 0.0;
-  for (int i = 0; i < (1 << 16); i += W) {
-    alignas(64) float x[W], y[W];
-    for (int l = 0; l < W; ++l) x[l] = float(i + l + 1) / float(1 << 16);
-    xsimd::pow(lanes::vfloat::load_aligned(x), lanes::vfloat(30.f)).store_aligned(y);
-    for (int l = 0; l < W; ++l) {
-      const double ref = std::pow(double(x[l]), 30.0);
-      if (ref > 1e-30) worst = std::max(worst, std::abs(y[l] - ref) / ref);
-    }
-  }
+  const double worst = maxRelativeErrorOfPow30([](lanes::vfloat x) { return xsimd::pow(x, lanes::vfloat(30.f)); });
   std::printf("max relative error of xsimd::pow(x, 30) on (0, 1]: %.3g\n", worst);
   EXPECT_LT(worst, 1e-5);
 }
