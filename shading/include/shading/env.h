@@ -45,6 +45,13 @@ inline glm::vec3 envLightDirection() { return glm::normalize(glm::vec3(1.f, -0.5
 
 namespace detail {
 inline void writeClip(const glm::vec4& c, float clip[4]) { clip[0] = c.x, clip[1] = c.y, clip[2] = c.z, clip[3] = c.w; }
+/// The vertex stages' common start: the world position model * p, and the clip
+/// position viewProj * world written to clip.
+inline glm::vec4 worldAndClip(const glm::mat4& model, const glm::mat4& viewProj, const glm::vec3& p, float clip[4]) {
+  const glm::vec4 wp = model * glm::vec4(p, 1.f);
+  writeClip(viewProj * wp, clip);
+  return wp;
+}
 template <class F>
 inline lanes::Vec3<F> splat(const glm::vec3& v) {
   return {F(v.x), F(v.y), F(v.z)};
@@ -68,8 +75,7 @@ struct EnvProgram {
   textures::Sampler sampler{};  ///< trilinear (seamless: the cube map is bordered)
 
   void vertex(const Vertex& in, float clip[4], float* v) const {
-    const glm::vec4 wp = model * glm::vec4(in.position, 1.f);
-    detail::writeClip(viewProj * wp, clip);
+    const glm::vec4 wp = detail::worldAndClip(model, viewProj, in.position, clip);
     const glm::vec3 n = glm::normalize(normalMatrix * in.normal);
     const glm::vec3 i = glm::vec3(wp) - cameraPosition;
     const glm::vec3 r = i - n * (2.f * glm::dot(n, i));  // reflect(I, N)
@@ -115,8 +121,7 @@ struct PhongProgram {
   bool fastRsqrt = false;                        ///< normalize with lanes::rsqrtFast (--fast-rsqrt)
 
   void vertex(const Vertex& in, float clip[4], float* v) const {
-    const glm::vec4 wp = model * glm::vec4(in.position, 1.f);
-    detail::writeClip(viewProj * wp, clip);
+    const glm::vec4 wp = detail::worldAndClip(model, viewProj, in.position, clip);
     const glm::vec3 n = normalMatrix * in.normal;
     v[0] = n.x, v[1] = n.y, v[2] = n.z;
     v[3] = wp.x, v[4] = wp.y, v[5] = wp.z;
@@ -153,8 +158,7 @@ struct SkyboxProgram {
   textures::Sampler sampler{};
 
   void vertex(const Vertex& in, float clip[4], float* v) const {
-    const glm::vec4 wp = model * glm::vec4(in.position, 1.f);
-    detail::writeClip(viewProj * wp, clip);
+    const glm::vec4 wp = detail::worldAndClip(model, viewProj, in.position, clip);
     v[0] = wp.x, v[1] = wp.y, v[2] = wp.z;
   }
 
@@ -204,8 +208,7 @@ struct SkyFaceProgram {
   textures::Sampler sampler{};
 
   void vertex(const Vertex& in, float clip[4], float* v) const {
-    const glm::vec4 wp = model * glm::vec4(in.position, 1.f);
-    detail::writeClip(viewProj * wp, clip);
+    const glm::vec4 wp = detail::worldAndClip(model, viewProj, in.position, clip);
     const glm::vec2 st = textures::cubeFaceST(face, glm::vec3(wp));
     v[0] = st.x, v[1] = st.y;
   }
