@@ -296,15 +296,22 @@ inline lanes::Rgba<F> sampleCubeLod(const CubeMap& c, const Sampler& smp, const 
   return detail::sampleCubeAt(c, smp, face, cc, lod);
 }
 
+namespace detail {
+/// The trilinear LOD 0.5 log2(rho^2), or 0 without the log2 when the whole packet is
+/// magnified (rho <= 1: lambda <= 0 clamps to level 0 anyway).
+template <class F>
+inline F lodOfRho2(F rho2, bool fastLog2) {
+  if (lanes::all(rho2 <= F(1.f))) return F(0.f);
+  return F(0.5f) * lodLog2(rho2, fastLog2);
+}
+}  // namespace detail
+
 /// Cube lookup with the LOD from the direction's screen-space derivatives.
 template <class F>
 inline lanes::Rgba<F> sampleCube(const CubeMap& c, const Sampler& smp, const lanes::Vec3<F>& dir,
                                  const lanes::Vec3<F>& ddx, const lanes::Vec3<F>& ddy) {
   if (smp.filter != Filter::Trilinear) return sampleCubeLod(c, smp, dir, F(0.f));
-  // Magnified everywhere (rho <= 1, lambda <= 0, clamped to level 0): log2 not needed.
-  const F rho2 = cubeRho2(c.size(0), dir, ddx, ddy);
-  if (lanes::all(rho2 <= F(1.f))) return sampleCubeLod(c, smp, dir, F(0.f));
-  return sampleCubeLod(c, smp, dir, F(0.5f) * lodLog2(rho2, smp.fastLog2));
+  return sampleCubeLod(c, smp, dir, detail::lodOfRho2(cubeRho2(c.size(0), dir, ddx, ddy), smp.fastLog2));
 }
 
 /// Lookup on one given face at face coordinates (s, t), with their screen-space
@@ -322,8 +329,7 @@ inline lanes::Rgba<F> sampleCubeFace(const CubeMap& c, const Sampler& smp, int f
   if (smp.filter != Filter::Trilinear) return detail::sampleCubeAt(c, smp, face, cc, F(0.f));
   const F n2 = F(float(c.size(0)) * float(c.size(0)));
   const F rho2 = n2 * lanes::max(sx * sx + tx * tx, sy * sy + ty * ty);
-  if (lanes::all(rho2 <= F(1.f))) return detail::sampleCubeAt(c, smp, face, cc, F(0.f));
-  return detail::sampleCubeAt(c, smp, face, cc, F(0.5f) * lodLog2(rho2, smp.fastLog2));
+  return detail::sampleCubeAt(c, smp, face, cc, detail::lodOfRho2(rho2, smp.fastLog2));
 }
 
 }  // namespace textures
