@@ -1,9 +1,7 @@
 // Supersampling and the reference renderer (see quality.h).
 #include "scenes/quality.h"
 
-#include <algorithm>
 #include <cmath>
-#include <memory>
 #include <stdexcept>
 #include <vector>
 

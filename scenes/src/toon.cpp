@@ -10,7 +10,7 @@ namespace {
 
 class ToonScene final : public Scene {
  public:
-  explicit ToonScene(const SceneOptions& o) : helpers_(o.helpers), fastRsqrt_(o.fast_rsqrt) {
+  explicit ToonScene(const SceneOptions& o) : helpers_(o.helpers), fast_rsqrt_(o.fast_rsqrt) {
     const MeshData torus = torusGeometry(2.f, 0.5f, 16, 50);
     vertices_ = interleave(torus);
     indices_ = torus.indices;
@@ -24,7 +24,7 @@ class ToonScene final : public Scene {
     const float a = float(0.5 * t);
     const glm::mat4 model = modelMatrix(glm::vec3(0.f), glm::vec3(-a, a, 0.f));
     shading::ToonProgram prog;
-    prog.fast_rsqrt = fastRsqrt_;
+    prog.fast_rsqrt = fast_rsqrt_;
     prog.mvp = vp * model;
     prog.normal_matrix = normalMatrix(model);
     frame_.begin(target, clear_values(), settings_.frame);
@@ -36,7 +36,7 @@ class ToonScene final : public Scene {
 
  private:
   bool helpers_;
-  bool fastRsqrt_;
+  bool fast_rsqrt_;
   Camera camera_;
   std::vector<shading::MeshVertex> vertices_;
   std::vector<uint32_t> indices_;
