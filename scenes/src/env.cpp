@@ -87,11 +87,11 @@ class EnvScene final : public Scene {
  public:
   explicit EnvScene(const SceneOptions& o)
       : helpers_(o.helpers),
-        filter_(parse_filter(o.filter)),
+        sampler_(textures::Sampler{parse_filter(o.filter)}),
         specularPow_(o.fast_pow ? shading::SpecularPow::Squaring : shading::SpecularPow::Exact),
         adaptive_(o.adaptive_cube),
-        fastRsqrt_(o.fast_rsqrt),
-        fastLog2_(o.fast_log2) {
+        fastRsqrt_(o.fast_rsqrt) {
+    sampler_.fastLog2 = o.fast_log2;
     if (o.cube_size < 1 || o.cube_size > textures::kMaxTextureSize)
       throw std::runtime_error("env: cube_size " + std::to_string(o.cube_size) + " is out of range (1.." +
                                std::to_string(textures::kMaxTextureSize) + ")");
@@ -142,17 +142,15 @@ class EnvScene final : public Scene {
     env.viewProj = vp;
     env.cameraPosition = camera_.position;
     env.envMap = &cube_;
-    env.sampler.filter = filter_;
-    env.sampler.fastLog2 = fastLog2_;
-    stats_ = {};
+    env.sampler = sampler_;
 
     // a later sample of a supersampled frame: the cube map of the first is still valid
-    // (the cube pass does not depend on the main view's jitter)
+    // (the cube pass does not depend on the main view's jitter), and so are stats_
     const bool reuse = settings_.same_frame && lastCube_ && lastCubeTime_ == t;
     if (reuse) {
       env.envMap = lastCube_;
-      stats_ = lastCubeStats_;
     } else if (!skips_.frustum || sphereMayBeVisible(vp, centre, 5.f * 1.001f)) {
+      stats_ = {};
       // (a) the cube pass only when a sphere pixel can exist
       uint32_t faceMask = 0x3F;
       int lastLevel = cube_.levels() - 1;
@@ -202,8 +200,9 @@ class EnvScene final : public Scene {
       stats_.faceMask = faceMask;
       stats_.facesRendered = __builtin_popcount(faceMask);
       stats_.levelsBuilt = std::max(0, lastLevel);
-      lastCube_ = cube, lastCubeTime_ = t, lastCubeStats_ = stats_;
+      lastCube_ = cube, lastCubeTime_ = t;
     } else {
+      stats_ = {};
       lastCube_ = nullptr;
     }
 
@@ -249,16 +248,14 @@ class EnvScene final : public Scene {
       shading::SkyboxProgram sky;
       sky.viewProj = vp;
       sky.sky = &sky_;
-      sky.sampler.filter = filter_;
-      sky.sampler.fastLog2 = fastLog2_;
+      sky.sampler = sampler_;
       f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices), box);
     } else {
       // one draw per box face, each on its known cube face (SkyFaceProgram)
       shading::SkyFaceProgram sky;
       sky.viewProj = vp;
       sky.sky = &sky_;
-      sky.sampler.filter = filter_;
-      sky.sampler.fastLog2 = fastLog2_;
+      sky.sampler = sampler_;
       for (int face = 0; face < 6; ++face) {
         sky.face = face;
         f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices).subspan(size_t(6 * face), 6), box);
@@ -268,10 +265,10 @@ class EnvScene final : public Scene {
   }
 
   bool helpers_;
-  textures::Filter filter_ = textures::Filter::Trilinear;
+  textures::Sampler sampler_{};  ///< filter and LOD options of every lookup (trilinear, seamless)
   shading::SpecularPow specularPow_ = shading::SpecularPow::Exact;
   bool adaptive_ = false;  ///< SceneOptions::adaptive_cube
-  bool fastRsqrt_ = false, fastLog2_ = false;
+  bool fastRsqrt_ = false;
   EnvSkips skips_{};
   EnvFrameStats stats_{};
   Camera camera_;
@@ -282,7 +279,6 @@ class EnvScene final : public Scene {
   // the last cube pass (RenderSettings::same_frame reuses it)
   textures::CubeMap* lastCube_ = nullptr;
   double lastCubeTime_ = 0.0;
-  EnvFrameStats lastCubeStats_{};
   shading::CubeFeedback feedback_;
   raster::Frame frame_, feedbackFrame_;
   std::array<raster::Frame, 6> cubeFrames_;
