@@ -10,18 +10,17 @@ void Frame::render_tile(int tile, TileBuffers& tb, DeferredTile& ds) const {
   TileContext tc{&tb, tx * kTileSize, ty * kTileSize, 0, 0, options_.derivative_scale, &ds};
   tc.x1 = std::min(target_.width, tc.x0 + kTileSize) - 1;
   tc.y1 = std::min(target_.height, tc.y0 + kTileSize) - 1;
-  // A tile no primitive touches is the clear values, written straight out.
-  bool empty = true;
-  for (size_t i = 0; i < used_ && empty; ++i) empty = !draws_[i]->touches(tile);
+  // A tile no primitive touches is the clear values, written straight out; the
+  // visibility buffer is needed only when a deferred draw touches the tile.
+  bool empty = true, deferred = false;
+  for (size_t i = 0; i < used_; ++i)
+    if (draws_[i]->touches(tile)) empty = false, deferred |= draws_[i]->deferrable();
   if (empty) {
     fill_tile(target_, clear_, tc.x0, tc.y0);
     return;
   }
   tb.clear(clear_, target_.rgba32f != nullptr);
   ds.reset();
-  // the visibility buffer only when a deferred draw touches the tile
-  bool deferred = false;
-  for (size_t i = 0; i < used_ && !deferred; ++i) deferred = draws_[i]->deferrable() && draws_[i]->touches(tile);
   if (deferred) tb.clear_vis();
   // Shade what the deferred draws won so far: before a forward draw (lines) and at
   // the end of the tile, so the order of the draws is kept.
