@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -248,10 +249,11 @@ TEST(Flip, ErrorMapPeaksAtTheChange) {
   EXPECT_EQ(map[0], 0.0f);  // far from the change (beyond every filter radius)
 }
 
-// Rows are processed 8 pixels at a time with a scalar tail; on images that vary
-// only vertically every column must get the same error, packet or tail.
+// Rows are processed 8 pixels at a time, a ragged row ending with a packet that
+// overlaps the previous one; on images that vary only vertically every column
+// must get exactly the same error.
 TEST(Flip, ScalarTailMatchesPackets) {
-  const int w = 19, h = 40;  // two packets and a 3-pixel tail
+  const int w = 19, h = 40;  // two packets and one overlapping the second by 5 pixels
   Rgb a(w, h), b(w, h);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
@@ -262,12 +264,57 @@ TEST(Flip, ScalarTailMatchesPackets) {
   std::vector<float> map;
   flip_ldr(a.v.data(), b.v.data(), w, h, 67.0, &map);
   for (int y = 0; y < h; ++y)
-    for (int x = 1; x < w; ++x) ASSERT_NEAR(map[y * w + x], map[y * w], 1e-5f) << "x " << x << " y " << y;
+    for (int x = 1; x < w; ++x) ASSERT_EQ(map[y * w + x], map[y * w]) << "x " << x << " y " << y;
   EXPECT_GT(map[3 * w], 0.1f);
+}
+
+// On uniform images the CSF filters (sum 1) keep the colour and the feature
+// kernels (zero-sum) give 0, so every pixel's FLIP is the colour term alone:
+// HyAB^0.7 of the Hunt-adjusted Lab colours remapped with cmax =
+// HyAB(green, blue)^0.7 = 203.3017^0.7 = 41.27610 (pc 0.4, pt 0.95). The
+// expected values were computed independently in double precision with the
+// reference's sRGB -> XYZ matrix and white (0.950429, 1, 1.088900); Lindbloom's
+// matrix (0.4124564, ...) gives 0.941723 for the third pair. Width 12 is a packet
+// and an overlapping packet, width 5 the scalar path; a feature residue of
+// 1e-8 (float kernel sums, or packet against scalar tail) would show as 1e-4.
+TEST(Flip, UniformPairsFollowTheColourPipeline) {
+  struct Case {
+    int a[3], b[3];
+    double flip;
+  };
+  const Case cases[] = {
+      {{0, 0, 0}, {255, 255, 255}, 0.967379761},        // HyAB 100: 0.95 + 0.05 (100^0.7 - 0.4 cmax) / (0.6 cmax)
+      {{0, 255, 0}, {0, 0, 255}, 1.0},                  // the pair that defines cmax
+      {{19, 117, 181}, {220, 38, 38}, 0.941593270},     // above the bend, most sensitive to the matrix
+      {{128, 128, 128}, {130, 126, 129}, 0.080566918},  // below the bend: 0.95 HyAB^0.7 / (0.4 cmax)
+      {{128, 128, 128}, {64, 64, 64}, 0.570349025},
+  };
+  for (const Case& c : cases)
+    for (int w : {12, 5}) {
+      Rgb a(w, 10), b(w, 10);
+      for (size_t i = 0; i < a.v.size(); ++i) {
+        a.v[i] = c.a[i % 3] / 255.0f;
+        b.v[i] = c.b[i % 3] / 255.0f;
+      }
+      std::vector<float> map;
+      const double mean = flip_ldr(a.v.data(), b.v.data(), a.w, a.h, 67.0, &map);
+      std::printf("uniform (%d,%d,%d) vs (%d,%d,%d), width %d: FLIP %.9f, expected %.9f\n", c.a[0], c.a[1], c.a[2],
+                  c.b[0], c.b[1], c.b[2], w, mean, c.flip);
+      double worst = 0.0, sum = 0.0;  // every pixel, not only the mean
+      for (float e : map) worst = std::max(worst, std::abs(e - c.flip)), sum += e;
+      EXPECT_NEAR(mean, c.flip, 2e-6) << c.a[0] << "," << c.a[1] << "," << c.a[2] << " width " << w;
+      EXPECT_LT(worst, 2e-6) << c.a[0] << "," << c.a[1] << "," << c.a[2] << " width " << w;
+      EXPECT_NEAR(sum / map.size(), mean, 1e-9);  // the overlapping packet is counted once
+    }
 }
 
 TEST(Flip, DefaultViewingConditionsAre67PixelsPerDegree) {
   EXPECT_NEAR(scenes::pixels_per_degree(0.7, 0.7, 3840.0), 67.02, 0.01);
+  // the default of flip_ldr is exactly those conditions (0.7 m from a 0.7 m wide 3840 px monitor)
+  const Rgb a = picture(48, 40);
+  const Rgb b = add_noise(a, 0.1f, 5);
+  const double ppd = scenes::pixels_per_degree(0.7, 0.7, 3840.0);
+  EXPECT_EQ(flip(a, b), flip_ldr(a.v.data(), b.v.data(), a.w, a.h, ppd));
 }
 
 TEST(Compare, MissingFileThrows) {

@@ -25,12 +25,16 @@ namespace {
 
 // ---------------------------------------------------------------------------
 // Colour spaces. Linear sRGB primaries with the D65 white; the reference white
-// of CIELab and YyCxCz is linear RGB (1, 1, 1).
+// of CIELab and YyCxCz is linear RGB (1, 1, 1), i.e. the row sums of the matrix.
 
 using Mat3 = std::array<std::array<double, 3>, 3>;
 
-constexpr Mat3 kRgbToXyz = {
-    {{0.4124564, 0.3575761, 0.1804375}, {0.2126729, 0.7151522, 0.0721750}, {0.0193339, 0.1191920, 0.9503041}}};
+// Linear sRGB -> XYZ as in the FLIP reference implementation (the exact ratios of
+// the image-engineering.de sRGB/CIEXYZ technote): white (0.950428545, 1, 1.088900371).
+// Lindbloom's 0.4124564, ... (white 0.95047, 1, 1.08883) moves FLIP by up to 1.3e-4.
+constexpr Mat3 kRgbToXyz = {{{10135552.0 / 24577794.0, 8788810.0 / 24577794.0, 4435075.0 / 24577794.0},
+                             {2613072.0 / 12288897.0, 8788810.0 / 12288897.0, 887015.0 / 12288897.0},
+                             {1425312.0 / 73733382.0, 8788810.0 / 73733382.0, 70074185.0 / 73733382.0}}};
 
 Mat3 inverse(const Mat3& m) {
   const double a = m[0][0], b = m[0][1], c = m[0][2];
@@ -64,8 +68,8 @@ const ColourConstants& colour() {
   return k;
 }
 
-// Per-pixel maths written once over the lane type F: float (row tails) or
-// raster::vfloat (8 pixels at a time).
+// Per-pixel maths written once over the lane type F: float (rows narrower
+// than a packet) or raster::vfloat (8 pixels at a time).
 using raster::vfloat;
 inline float sel(bool c, float t, float f) { return c ? t : f; }
 inline vfloat sel(const raster::vmask& c, const vfloat& t, const vfloat& f) { return xsimd::select(c, t, f); }
@@ -149,14 +153,23 @@ F hyab(const V3<F>& p, const V3<F>& q) {
   return vabs(p.v[0] - q.v[0]) + vsqrt(da * da + db * db);
 }
 
-/// Runs body.template operator()<F>(x) over a row: vfloat for whole packets,
-/// float for the tail.
+/// Runs body.template operator()<F>(x, skip) over a row: vfloat for packets,
+/// float only for a row narrower than one packet. A ragged row ends with the
+/// packet at w - n, whose first `skip` lanes were done already: the body must
+/// write pure per-pixel results and leave those lanes out of sums. So every
+/// pixel of a row runs the same code; a float tail differs from the packets in
+/// the last bits (std::pow against xsimd::pow, other FMA contractions), and the
+/// feature term's square root turns such a 1e-8 step into an error of 1e-4.
 template <class Body>
 void for_lanes(int w, Body&& body) {
   constexpr int n = raster::kLanes;
+  if (w < n) {
+    for (int x = 0; x < w; ++x) body.template operator()<float>(x, 0);
+    return;
+  }
   int x = 0;
-  for (; x + n <= w; x += n) body.template operator()<vfloat>(x);
-  for (; x < w; ++x) body.template operator()<float>(x);
+  for (; x + n <= w; x += n) body.template operator()<vfloat>(x, 0);
+  if (x < w) body.template operator()<vfloat>(w - n, x - (w - n));
 }
 
 template <class F>
@@ -175,12 +188,19 @@ void put(float* p, const F& v) {
     v.store_unaligned(p);
 }
 
+/// Sum of the lanes from `skip` on.
 template <class F>
-float hsum(const F& v) {
-  if constexpr (std::is_same_v<F, float>)
+float hsum(const F& v, int skip) {
+  if constexpr (std::is_same_v<F, float>) {
     return v;
-  else
-    return xsimd::hadd(v);
+  } else {
+    if (skip == 0) return xsimd::hadd(v);
+    alignas(64) float lanes[raster::kLanes];
+    v.store_aligned(lanes);
+    float s = 0.0f;
+    for (int i = skip; i < raster::kLanes; ++i) s += lanes[i];
+    return s;
+  }
 }
 
 // ---------------------------------------------------------------------------
@@ -202,9 +222,13 @@ constexpr float kPt = 0.95f;                // error value at the bend
 constexpr double kFeatureWidthDeg = 0.082;  // w; the derivative filters have sigma = w/2 in degrees
 constexpr float kQf = 0.5f;                 // exponent on the feature difference (a square root below)
 
-/// A 1D kernel of odd length 2r+1, centre at index r.
+/// A 1D kernel of odd length 2r+1, centre at index r. A zero-sum kernel is
+/// applied as sum_t w[t] (p[t] - p[r]): exactly 0 on a constant signal, where the
+/// float weights (summing to about 1e-8) would leave a residue that the feature
+/// term's square root makes a 1e-4 error on uniform images.
 struct Kernel {
   std::vector<float> w;
+  bool zero_sum = false;
   int radius() const { return int(w.size() / 2); }
 };
 
@@ -283,6 +307,7 @@ FeatureFilters make_feature_filters(double ppd) {
     for (double x : v) (x > 0 ? pos : neg) += x;
     Kernel k;
     for (double x : v) k.w.push_back(float(x > 0 ? x / pos : (x < 0 ? x / -neg : 0.0)));
+    k.zero_sum = true;
     return k;
   };
   FeatureFilters f;
@@ -351,11 +376,22 @@ struct BandBuffers {
   }
 };
 
-/// dst[x] = sum_t k[t] src[clamp(x + t - r)] for one row; padded is scratch.
+/// dst[x] = sum_t k[t] src[clamp(x + t - r)] for one row (src[.] - src[x] in
+/// place of src[.] for a zero-sum kernel); padded is scratch.
 void hconv_row(const float* src, int w, const Kernel& k, float* dst, float* padded) {
   const int r = k.radius();
   for (int i = 0; i < r; ++i) padded[i] = src[0], padded[w + r + i] = src[w - 1];
   std::copy(src, src + w, padded + r);
+  if (k.zero_sum) {
+    std::fill(dst, dst + w, 0.0f);
+    for (int t = 0; t < int(k.w.size()); ++t) {
+      if (t == r) continue;  // its term is w[r] (src[x] - src[x]) = 0
+      const float wt = k.w[t];
+      const float* p = padded + t;
+      for (int x = 0; x < w; ++x) dst[x] += wt * (p[x] - src[x]);
+    }
+    return;
+  }
   const float w0 = k.w[0];
   for (int x = 0; x < w; ++x) dst[x] = w0 * padded[x];
   for (int t = 1; t < int(k.w.size()); ++t) {
@@ -385,7 +421,7 @@ void band_planes(const float* rgb, int w, int h, int y0, int y1, const FlipFilte
     const float* p = rgb + size_t(y) * w * 3;
     for (int x = 0; x < w; ++x) r[x] = p[3 * x], g[x] = p[3 * x + 1], b[x] = p[3 * x + 2];
     float *oy = in_row(0, y), *ocx = in_row(1, y), *ocz = in_row(2, y), *olum = in_row(3, y);
-    for_lanes(w, [&]<class F>(int x) {
+    for_lanes(w, [&]<class F>(int x, int) {
       const V3<F> lin = {{srgb_to_linear(get<F>(r + x)), srgb_to_linear(get<F>(g + x)), srgb_to_linear(get<F>(b + x))}};
       const V3<F> c = xyz_to_ycxcz(mul(k.to_xyz, lin));
       put(oy + x, c.v[0]);
@@ -406,10 +442,14 @@ void band_planes(const float* rgb, int w, int h, int y0, int y1, const FlipFilte
   auto vconv = [&](int pass, const Kernel& kern, float scale, bool accumulate, int y, float* dst) {
     const int kr = kern.radius();
     if (!accumulate) std::fill(dst, dst + w, 0.0f);
+    const float* centre = hf_row(pass, y);
     for (int t = 0; t < int(kern.w.size()); ++t) {
       const float wt = scale * kern.w[t];
       const float* s = hf_row(pass, std::clamp(y + t - kr, 0, h - 1));
-      for (int x = 0; x < w; ++x) dst[x] += wt * s[x];
+      if (!kern.zero_sum)
+        for (int x = 0; x < w; ++x) dst[x] += wt * s[x];
+      else if (t != kr)
+        for (int x = 0; x < w; ++x) dst[x] += wt * (s[x] - centre[x]);
     }
   };
   for (int y = y0; y < y1; ++y) {
@@ -423,7 +463,7 @@ void band_planes(const float* rgb, int w, int h, int y0, int y1, const FlipFilte
     vconv(f.fd2, f.ff.g, 1.0f, false, y, px);
     vconv(f.fg, f.ff.d2, 1.0f, false, y, py);
     float *l0 = out_row(0, y), *l1 = out_row(1, y), *l2 = out_row(2, y), *oe = out_row(3, y), *op = out_row(4, y);
-    for_lanes(w, [&]<class F>(int x) {
+    for_lanes(w, [&]<class F>(int x, int) {
       // back to linear RGB, clamped to the displayable range, then Hunt-adjusted Lab
       const V3<F> c = {{get<F>(fc[0] + x), get<F>(fc[1] + x), get<F>(fc[2] + x)}};
       V3<F> lin = mul(k.to_rgb, ycxcz_to_xyz(c));
@@ -534,7 +574,7 @@ double flip_ldr(const float* a, const float* b, int width, int height, double pp
         const float *ea = plane(oa, 3, y), *eb = plane(ob, 3, y), *pa = plane(oa, 4, y), *pb = plane(ob, 4, y);
         float* map = error_map ? error_map->data() + size_t(y) * w : nullptr;
         double sum = 0.0;
-        for_lanes(w, [&]<class F>(int x) {
+        for_lanes(w, [&]<class F>(int x, int skip) {
           // colour error: HyAB^qc remapped so that pc * cmax maps to pt and cmax to 1
           const V3<F> la = {{get<F>(la0 + x), get<F>(la1 + x), get<F>(la2 + x)}};
           const V3<F> lb = {{get<F>(lb0 + x), get<F>(lb1 + x), get<F>(lb2 + x)}};
@@ -551,7 +591,7 @@ double flip_ldr(const float* a, const float* b, int width, int height, double pp
           // combined: dE^(1 - dF); exactly 0 where the colours agree
           const F e = sel(de == F(0.0f), F(0.0f), vpow(de, 1.0f - df));
           if (map) put(map + x, e);
-          sum += hsum(e);
+          sum += hsum(e, skip);
         });
         row_sums[y] = sum;
       }

@@ -34,7 +34,7 @@ struct ImageDiff {
   long long pixels_over_4 = 0;  ///< pixels whose largest channel difference exceeds 4/255
   double frac_within_1 = 1;     ///< 1 - pixels_over_1 / pixels
   double frac_within_4 = 1;     ///< 1 - pixels_over_4 / pixels
-  double flip_mean = 0;         ///< mean LDR-FLIP error in [0, 1] at 67 pixels per degree
+  double flip_mean = 0;         ///< mean LDR-FLIP error in [0, 1] at FLIP's default 67.02 pixels per degree
 };
 
 /// Pixels per degree of visual angle for a monitor `monitor_width_m` wide with
@@ -59,12 +59,13 @@ std::string to_json(const ImageDiff& d);
 
 /// Mean LDR-FLIP error in [0, 1] between interleaved float RGB images a and b
 /// (width * height * 3 values, sRGB-encoded, clamped to [0,1] on input) seen at
-/// `ppd` pixels per degree. Identical inputs give exactly 0; the result does
-/// not depend on which image is the reference. When error_map is given it is
-/// resized to width * height and receives the per-pixel error. Rows are
-/// processed in parallel with TBB. Throws std::invalid_argument for a null
-/// buffer, a non-positive size or a non-positive ppd.
-double flip_ldr(const float* a, const float* b, int width, int height, double ppd = 67.0,
-                std::vector<float>* error_map = nullptr);
+/// `ppd` pixels per degree (by default FLIP's viewing conditions, 67.02).
+/// Identical inputs give exactly 0; the result does not depend on which image
+/// is the reference. When error_map is given it is resized to width * height
+/// and receives the per-pixel error. Rows are processed in parallel with TBB.
+/// Throws std::invalid_argument for a null buffer, a non-positive size or a
+/// non-positive ppd.
+double flip_ldr(const float* a, const float* b, int width, int height,
+                double ppd = pixels_per_degree(0.7, 0.7, 3840.0), std::vector<float>* error_map = nullptr);
 
 }  // namespace scenes
