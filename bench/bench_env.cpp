@@ -136,6 +136,41 @@ void BM_SkyboxFragmentScalar(benchmark::State& s) { fragmentLoop<shading::Skybox
 void BM_SkyboxFragmentSimd(benchmark::State& s) {
   fragmentLoop<shading::SkyboxProgram, lanes::vfloat>(s, skyProgram(), 3, 3);
 }
+// SkyFaceProgram as the rasterizer calls it: 8-lane packets of 4x2 pixels in tile
+// order (64x64 tiles, 16x16 and 4x4 blocks, two packets per 4x4 block) over a
+// 512x512 view of face +X; arg = texels per pixel x 100 (100: the cube pass's 1:1,
+// 103: slightly minified, trilinear; 40: the main view's magnification).
+void BM_SkyFaceTiles(benchmark::State& state) {
+  static_assert(W == 8, "packets of 4x2 pixels");
+  shading::SkyFaceProgram p;
+  p.sky = &sky();
+  p.sampler.filter = textures::Filter::Trilinear;
+  const float k = float(state.range(0)) / 100.f / 512.f;  // d(s, t) per pixel
+  const float o = 0.5f - 256.f * k;                       // view centred on the face
+  constexpr int kQuadX[8] = {0, 1, 0, 1, 2, 3, 2, 3}, kQuadY[8] = {0, 0, 1, 1, 0, 0, 1, 1};  // two 2x2 quads
+  alignas(32) float xs[8], ys[8];
+  float acc = 0.f;
+  for (auto _ : state) {
+    for (int ty = 0; ty < 512; ty += 64)
+      for (int tx = 0; tx < 512; tx += 64)
+        for (int by = ty; by < ty + 64; by += 16)
+          for (int bx = tx; bx < tx + 64; bx += 16)
+            for (int qy = by; qy < by + 16; qy += 2)
+              for (int qx = bx; qx < bx + 16; qx += 4) {
+                for (int l = 0; l < 8; ++l) xs[l] = float(qx + kQuadX[l]) + 0.5f, ys[l] = float(qy + kQuadY[l]) + 0.5f;
+                const lanes::vfloat v[2] = {xsimd::fma(lanes::vfloat::load_aligned(xs), lanes::vfloat(k), lanes::vfloat(o)),
+                                            xsimd::fma(lanes::vfloat::load_aligned(ys), lanes::vfloat(k), lanes::vfloat(o))};
+                const lanes::vfloat dx[2] = {lanes::vfloat(k), lanes::vfloat(0.f)};
+                const lanes::vfloat dy[2] = {lanes::vfloat(0.f), lanes::vfloat(k)};
+                const auto c = p.fragment<lanes::vfloat>(v, dx, dy);
+                acc += xsimd::hadd(c.r + c.g + c.b);
+              }
+    benchmark::DoNotOptimize(acc);
+  }
+  state.SetItemsProcessed(state.iterations() * 512 * 512);
+}
+BENCHMARK(BM_SkyFaceTiles)->Arg(100)->Arg(103)->Arg(40);
+
 BENCHMARK(BM_EnvFragmentScalar);
 BENCHMARK(BM_EnvFragmentSimd);
 BENCHMARK(BM_PhongFragmentScalar);

@@ -201,7 +201,7 @@ namespace detail {
 /// (lane::IntOf<F>: sizes and offsets gathered from the tables) or one int for the
 /// whole packet (the level's size is then a constant).
 template <class F, class Face, class Level>
-inline Texel4<F> cubeBilinearAt(const CubeMap& c, const Face& face, F s, F t, const Level& level) {
+[[gnu::always_inline]] inline Texel4<F> cubeBilinearAt(const CubeMap& c, const Face& face, F s, F t, const Level& level) {
   using I = lane::IntOf<F>;
   constexpr bool kUniformLevel = std::is_same_v<Level, int>;
   constexpr bool kUniformFace = std::is_same_v<Face, int>;
@@ -246,7 +246,7 @@ namespace detail {
 /// The filters on face coordinates: face per lane (lane::IntOf<F>) or one for the
 /// packet (int), (s, t) on that face, lod for Trilinear.
 template <class F, class Face>
-inline lanes::Rgba<F> sampleCubeAt(const CubeMap& c, const Sampler& smp, const Face& face, const CubeCoord<F>& cc,
+[[gnu::always_inline]] inline lanes::Rgba<F> sampleCubeAt(const CubeMap& c, const Sampler& smp, const Face& face, const CubeCoord<F>& cc,
                                    F lod) {
   using I = lane::IntOf<F>;
   if (smp.filter == Filter::Nearest) {

@@ -117,6 +117,10 @@ inline bool windowPairs(const int32_t* p, int32_t stride, const xsimd::batch<int
     const __m256i i0 = _mm256_sub_epi32(xs, xmin), i1 = _mm256_add_epi32(i0, _mm256_set1_epi32(1));
     const __m256i dy = _mm256_sub_epi32(ys, ymin);
     const int32_t* row = p + ptrdiff_t(_mm256_cvtsi256_si32(ymin)) * stride + _mm256_cvtsi256_si32(xmin);
+    // the rows' next cache line: the packets to the right read it next (the loads
+    // below would otherwise stall on it, rows being a face's width apart)
+    for (int k = 0; k <= spanY + 1; ++k)
+      _mm_prefetch(reinterpret_cast<const char*>(row + ptrdiff_t(k) * stride + 16), _MM_HINT_T0);
     // row 0 feeds the upper pair only, row spanY + 1 the lower pair only
     __m256i r = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row));
     __m256i a00 = _mm256_permutevar8x32_epi32(r, i0), a10 = _mm256_permutevar8x32_epi32(r, i1);
@@ -157,6 +161,16 @@ template <class F, int K>
 inline F byteOf(int32_t x) { return F((static_cast<uint32_t>(x) >> (8 * K)) & 0xFFu); }
 template <class F, int K, class A>
 inline F byteOf(const xsimd::batch<int32_t, A>& x) {
+#if defined(__AVX2__)
+  if constexpr (xsimd::batch<int32_t, A>::size == 8) {
+    // one byte shuffle (byte K of each lane to its low byte, zeros above) per channel
+    constexpr char z = char(0x80), k = char(K);
+    const __m256i pick = _mm256_setr_epi8(k, z, z, z, char(4 + K), z, z, z, char(8 + K), z, z, z, char(12 + K), z, z,
+                                          z, k, z, z, z, char(4 + K), z, z, z, char(8 + K), z, z, z, char(12 + K), z,
+                                          z, z);
+    return _mm256_cvtepi32_ps(_mm256_shuffle_epi8(x, pick));
+  }
+#endif
   if constexpr (K == 0)
     return xsimd::to_float(x & xsimd::batch<int32_t, A>(0xFF));
   else
