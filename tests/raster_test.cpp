@@ -427,6 +427,78 @@ TEST(Raster, LinesAreOnePixelWideAndDepthTested) {
   EXPECT_EQ(red, 18);  // centres 2.5 .. 19.5; the rest is hidden by the triangle
 }
 
+// DrawState::smooth_lines: each step covers the two pixels nearest the minor
+// coordinate m with weights 1 - |m - centre|, blended over what is there.
+TEST(Raster, SmoothLinesSplitEachStepByDistanceToThePixelCentres) {
+  Renderer r(1);
+  const int W = 40, H = 24;
+  // rows at 6.25 (x-major) and a column at 30.875 (y-major; both exact in the 8
+  // sub-pixel bits window coordinates are snapped to), red on black; a
+  // third line through pixel centres (y = 17.5) covers one row, as an aliased line
+  std::vector<ClipColour::Vertex> line{px(2.f, 6.25f, W, H, 0.f, 1, 0, 0),  px(28.f, 6.25f, W, H, 0.f, 1, 0, 0),
+                                       px(30.875f, 9.f, W, H, 0.f, 1, 0, 0), px(30.875f, 15.f, W, H, 0.f, 1, 0, 0),
+                                       px(2.f, 17.5f, W, H, 0.f, 1, 0, 0),  px(28.f, 17.5f, W, H, 0.f, 1, 0, 0)};
+  std::vector<uint32_t> li{0, 1, 2, 3, 4, 5};
+  for (bool floatTarget : {false, true}) {
+    std::vector<uint32_t> rgba(W * H);
+    std::vector<float> rgbaf(size_t(W) * H * 4);
+    Frame f;
+    f.begin({W, H, rgba.data(), floatTarget ? rgbaf.data() : nullptr, nullptr}, {});
+    DrawState st;
+    st.smooth_lines = true;
+    f.draw_lines(r, LineColour{}, std::span(line), std::span(li), st);
+    f.render(r);
+    const auto red = [&](int x, int y) { return floatTarget ? rgbaf[4 * size_t(y * W + x)] : float(rgba[y * W + x] & 0xFF) / 255.f; };
+    const float tol = floatTarget ? 1e-6f : 0.5f / 255.f;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        float want = 0.f;
+        if (x >= 2 && x < 28 && y == 5) want = 0.25f;  // centre 5.5: 0.75 away
+        if (x >= 2 && x < 28 && y == 6) want = 0.75f;  // centre 6.5: 0.25 away
+        if (x >= 2 && x < 28 && y == 17) want = 1.f;
+        if (y >= 9 && y < 15 && x == 30) want = 0.625f;  // centre 30.5: 0.375 away
+        if (y >= 9 && y < 15 && x == 31) want = 0.375f;
+        ASSERT_NEAR(red(x, y), want, tol) << x << "," << y << (floatTarget ? " float" : " rgba8");
+      }
+  }
+}
+
+// Smooth lines are depth-tested per pixel and write depth only where the aliased
+// line would (the pixel holding the line's centre).
+TEST(Raster, SmoothLinesAreDepthTestedAndWriteTheAliasedPixelsDepth) {
+  Renderer r(1);
+  const int W = 40, H = 20;
+  std::vector<uint32_t> rgba(W * H);
+  std::vector<float> depth(W * H);
+  Frame f;
+  f.begin({W, H, rgba.data(), nullptr, depth.data()}, {});
+  std::vector<ClipColour::Vertex> tri{px(20, -10, W, H, -0.5f, 0, 0, 1), px(60, 10, W, H, -0.5f, 0, 0, 1),
+                                      px(20, 30, W, H, -0.5f, 0, 0, 1)};
+  std::vector<uint32_t> ti{0, 1, 2};
+  DrawState st;
+  st.cull = CullMode::kNone;
+  f.draw(r, ClipColour{}, std::span(tri), std::span(ti), st);
+  std::vector<ClipColour::Vertex> line{px(2.f, 10.3f, W, H, 0.f, 1, 0, 0), px(38.f, 10.3f, W, H, 0.f, 1, 0, 0)};
+  std::vector<uint32_t> li{0, 1};
+  st.smooth_lines = true;
+  f.draw_lines(r, LineColour{}, std::span(line), std::span(li), st);
+  f.render(r);
+  const float clearDepth = depth[0];
+  for (int x = 2; x < 38; ++x) {
+    const bool hidden = x >= 20;  // behind the triangle (the right half of rows 9, 10)
+    const uint32_t r9 = rgba[9 * W + x] & 0xFF, r10 = rgba[10 * W + x] & 0xFF;
+    if (hidden) {
+      EXPECT_EQ(r9, 0u) << x;
+      EXPECT_EQ(r10, 0u) << x;
+      continue;
+    }
+    EXPECT_EQ(r9, 51u) << x;    // centre 9.5: 0.8 away, 0.2 * 255
+    EXPECT_EQ(r10, 204u) << x;  // centre 10.5: 0.2 away
+    EXPECT_EQ(depth[9 * W + x], clearDepth) << x;
+    EXPECT_NE(depth[10 * W + x], clearDepth) << x;
+  }
+}
+
 TEST(Raster, WritesNothingOutsideTheImage) {
   Renderer r(2);
   const int W = 70, H = 33;  // not multiples of the tile size

@@ -91,6 +91,24 @@ TEST(Quality, ReferenceConvergesWithSamples) {
   EXPECT_LT(prev, 0.01);
 }
 
+// SceneOptions::line_aa: box-filtered helper lines are nearer the converged
+// reference than aliased ones (env: its grid is seen from above, not edge-on).
+TEST(Quality, SmoothHelperLinesLowerTheErrorAgainstTheReference) {
+  scenes::QualitySettings q;
+  q.reference = true;
+  q.spp = 64;
+  const auto truth = rgb(render("env", 240, 135, 1.0, q));
+  scenes::SceneOptions o;
+  o.line_aa = true;
+  auto s = scenes::make_scene("env", o);
+  raster::Renderer r(2);
+  scenes::FrameImage aa(240, 135, true);
+  scenes::render_quality(*s, r, aa, 1.0, {});
+  const auto dSeed = scenes::compare_images(rgb(render("env", 240, 135, 1.0, {})).data(), truth.data(), 240, 135);
+  const auto dAa = scenes::compare_images(rgb(aa).data(), truth.data(), 240, 135);
+  EXPECT_LT(dAa.rms, 0.8 * dSeed.rms);
+}
+
 TEST(Quality, SamplesPerPixelMustBeASquare) {
   EXPECT_TRUE(scenes::valid_spp(1));
   EXPECT_TRUE(scenes::valid_spp(4));

@@ -16,7 +16,7 @@ namespace {
 
 class BumpScene final : public Scene {
  public:
-  explicit BumpScene(const SceneOptions& o) : helpers_(o.helpers) {
+  explicit BumpScene(const SceneOptions& o) : helpers_(o.helpers), line_aa_(o.line_aa) {
     // Textures: procedural bricks, each replaceable by an image file.
     textures::BrickTextures bricks = textures::makeBrickTextures(o.texture_size);
     albedo_ = o.albedo.empty() ? std::move(bricks.albedo) : textures::loadTexture2D(o.albedo);
@@ -55,13 +55,14 @@ class BumpScene final : public Scene {
     u.model = modelMatrix(glm::vec3(20.f, 0.f, 0.f), glm::vec3(0.f));
     u.normalMatrix = normalMatrix(u.model);
     frame_.draw(r, shading::ParallaxProgram{u}, std::span(vertices_), std::span(indices_));
-    if (helpers_) helper_layer_.draw(r, frame_, vp);
+    if (helpers_) helper_layer_.draw(r, frame_, vp, line_aa_);
     frame_.render(r);
   }
   raster::FrameCounters counters() const override { return frame_.counters(); }
 
  private:
   bool helpers_;
+  bool line_aa_;
   Camera camera_;
   textures::Texture2D albedo_, normal_, height_;
   shading::BumpUniforms uniforms_;

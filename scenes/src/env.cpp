@@ -87,6 +87,7 @@ class EnvScene final : public Scene {
  public:
   explicit EnvScene(const SceneOptions& o)
       : helpers_(o.helpers),
+        lineAa_(o.line_aa),
         sampler_(textures::Sampler{parse_filter(o.filter)}),
         specularPow_(o.fast_pow ? shading::SpecularPow::Squaring : shading::SpecularPow::Exact),
         adaptive_(o.adaptive_cube),
@@ -261,10 +262,12 @@ class EnvScene final : public Scene {
         f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices).subspan(size_t(6 * face), 6), box);
       }
     }
-    if (helpers_) helperLayer_.draw(r, f, vp);
+    // the cube faces keep aliased lines: the reference's cube pass has one sample
+    if (helpers_) helperLayer_.draw(r, f, vp, lineAa_ && !cube);
   }
 
   bool helpers_;
+  bool lineAa_;  ///< SceneOptions::line_aa (main view only)
   textures::Sampler sampler_{};  ///< filter and LOD options of every lookup (trilinear, seamless)
   shading::SpecularPow specularPow_ = shading::SpecularPow::Exact;
   bool adaptive_ = false;  ///< SceneOptions::adaptive_cube

@@ -144,6 +144,9 @@ int main(int argc, char** argv) {
                "Normalize with the hardware 1/sqrt estimate + one Newton step (relative error < 5e-7)");
   app.add_flag("--fast-log2", o.scene_opts.fast_log2,
                "bump, env: texture LOD with a polynomial log2 (lambda off by < 1e-4)");
+  app.add_flag("--line-aa", o.scene_opts.line_aa,
+               "Box-filtered helper lines (two pixels per step, blended by coverage) instead of aliased 1-pixel lines: "
+               "what supersampling converges to, at no extra samples; changes the image (quality knob)");
   app.add_option("--albedo", o.scene_opts.albedo, "bump: albedo image file (replaces the procedural bricks)");
   app.add_option("--normal-map", o.scene_opts.normal_map, "bump: tangent-space normal map image file");
   app.add_option("--height-map", o.scene_opts.height_map, "bump: height map image file (grey)");

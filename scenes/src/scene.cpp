@@ -56,11 +56,12 @@ HelperLayer::HelperLayer() {
   to_lines(axesHelper(50.f), axes_, axes_idx_);
 }
 
-void HelperLayer::draw(raster::Renderer& r, raster::Frame& f, const glm::mat4& view_proj) const {
+void HelperLayer::draw(raster::Renderer& r, raster::Frame& f, const glm::mat4& view_proj, bool smooth) const {
   shading::VertexColourProgram p;
   p.mvp = view_proj;
   raster::DrawState st;
   st.cull = raster::CullMode::kNone;
+  st.smooth_lines = smooth;
   f.draw_lines(r, p, std::span(grid_), std::span(grid_idx_), st);
   f.draw_lines(r, p, std::span(axes_), std::span(axes_idx_), st);
 }

@@ -10,7 +10,7 @@ namespace {
 
 class ToonScene final : public Scene {
  public:
-  explicit ToonScene(const SceneOptions& o) : helpers_(o.helpers), fast_rsqrt_(o.fast_rsqrt) {
+  explicit ToonScene(const SceneOptions& o) : helpers_(o.helpers), line_aa_(o.line_aa), fast_rsqrt_(o.fast_rsqrt) {
     const MeshData torus = torusGeometry(2.f, 0.5f, 16, 50);
     vertices_ = interleave(torus);
     indices_ = torus.indices;
@@ -29,13 +29,14 @@ class ToonScene final : public Scene {
     prog.normal_matrix = normalMatrix(model);
     frame_.begin(target, clear_values(), settings_.frame);
     frame_.draw(r, prog, std::span(vertices_), std::span(indices_));
-    if (helpers_) helper_layer_.draw(r, frame_, vp);
+    if (helpers_) helper_layer_.draw(r, frame_, vp, line_aa_);
     frame_.render(r);
   }
   raster::FrameCounters counters() const override { return frame_.counters(); }
 
  private:
   bool helpers_;
+  bool line_aa_;
   bool fast_rsqrt_;
   Camera camera_;
   std::vector<shading::MeshVertex> vertices_;

@@ -36,6 +36,9 @@ namespace raster {
 struct DrawState {
   CullMode cull = CullMode::kBack;
   DepthOps depth{};
+  /// Lines: box-filtered across their width, two pixels per step blended by
+  /// coverage (see raster_line), instead of GL's aliased 1-pixel lines.
+  bool smooth_lines = false;
 };
 
 /// Counters of a frame's input (summed over draws).
@@ -364,6 +367,7 @@ class Frame {
       if (oa & ob) continue;
       if ((oa | ob) && !clip_segment(a, b, S, oa | ob, gb)) continue;
       LineSetup<N> l;
+      l.smooth = st.smooth_lines;
       const WindowVertex wa = to_window(a, target_.width, target_.height);
       const WindowVertex wb = to_window(b, target_.width, target_.height);
       l.xa = wa.X * (1.f / kSubPixel);

@@ -374,6 +374,7 @@ struct LineSetup {
   float za, zb, wa, wb;
   float va[N > 0 ? N : 1], vb[N > 0 ? N : 1];
   int32_t minx, miny, maxx, maxy;  // pixel bounding box inside the image
+  bool smooth = false;             // box-filtered across (DrawState::smooth_lines)
 };
 
 /// Rasterizes a 1-pixel line into the tile. The major axis is stepped one pixel
@@ -382,6 +383,17 @@ struct LineSetup {
 /// falls in; exactly on a pixel boundary (a tie GL leaves to the implementation) it
 /// goes to the pixel with the smaller GL window coordinate, as Mesa does: the left
 /// column, or the lower row (the larger image row: rows here run downwards).
+///
+/// A smooth line (LineSetup::smooth) is instead box-filtered across: at each step
+/// the two pixels whose centres are nearest the minor coordinate m get the weights
+/// 1 - |m - centre| (the 1-pixel-wide line convolved with the pixel's box, which is
+/// what the average of many jittered aliased lines converges to), each blended over
+/// what the tile holds: dst + w (src - dst). When supersampling (n x n samples, the
+/// TileContext's derivative_scale f = 1/n), the box is the sample's cell, f wide:
+/// w = |[m - 1/2, m + 1/2] intersected with [centre - f/2, centre + f/2]| / f, so
+/// that the average of the n x n samples is again the pixel's box filter. The fragment is shaded once per step,
+/// at the line's point; depth is tested per pixel and written only to the pixel the
+/// aliased line would draw.
 template <class P, int N, bool kTest, bool kWrite, bool kFloat, bool kRef>
 void raster_line(const P& prog, const LineSetup<N>& l, const TileContext& tc) {
   if (l.maxx < tc.x0 || l.minx > tc.x1 || l.maxy < tc.y0 || l.miny > tc.y1) return;
@@ -398,19 +410,11 @@ void raster_line(const P& prog, const LineSetup<N>& l, const TileContext& tc) {
   i0 = std::max(i0, t0);
   i1 = std::min(i1, t1);
   TileBuffers& tb = *tc.tb;
-  for (int i = i0; i <= i1; ++i) {
-    const float s = (float(i) + 0.5f - a0) / len;  // line parameter
-    const float minor = xmajor ? l.ya + s * dy : l.xa + s * dx;
-    const int j = xmajor ? static_cast<int>(std::floor(minor)) : static_cast<int>(std::ceil(minor)) - 1;
-    const int x = xmajor ? i : j, y = xmajor ? j : i;
-    if (x < tc.x0 || x > tc.x1 || y < tc.y0 || y > tc.y1) continue;
-    const int idx = tile_index(x - tc.x0, y - tc.y0);
-    const float z = l.za + s * (l.zb - l.za);
-    if (kTest && !(z <= tb.depth[idx])) continue;
+  const float fw = tc.derivative_scale;  // the sample's footprint in pixels (1 / n at n x n spp)
+  const auto shade = [&](float s, float rgba[4]) {
     const float q = l.wa + s * (l.wb - l.wa);
     float v[N > 0 ? N : 1];
     for (int k = 0; k < N; ++k) v[k] = (l.va[k] + s * (l.vb[k] - l.va[k])) / q;
-    float rgba[4];
     if constexpr (kRef && HasDoubleInstance<P>) {
       double vd[N > 0 ? N : 1], d[P::kDerivatives > 0 ? P::kDerivatives : 1] = {};
       for (int k = 0; k < N; ++k) vd[k] = v[k];
@@ -421,10 +425,58 @@ void raster_line(const P& prog, const LineSetup<N>& l, const TileContext& tc) {
       const auto c = call_fragment(prog, v, d, d, true);
       rgba[0] = c.r, rgba[1] = c.g, rgba[2] = c.b, rgba[3] = c.a;
     }
-    tb.colour8[idx] = pack_rgba8(rgba);
-    if constexpr (kFloat)
-      for (int k = 0; k < 4; ++k) tb.colourf[k][idx] = rgba[k];
-    if constexpr (kWrite) tb.depth[idx] = z;
+  };
+  // pixel (x, y) of the tile at coverage w (1: replace), depth z written if `depth`
+  const auto plot = [&](int x, int y, float z, const float rgba[4], float w, bool depth) {
+    if (x < tc.x0 || x > tc.x1 || y < tc.y0 || y > tc.y1 || !(w > 0.f)) return;
+    const int idx = tile_index(x - tc.x0, y - tc.y0);
+    if (kTest && !(z <= tb.depth[idx])) return;
+    if (w >= 1.f) {
+      tb.colour8[idx] = pack_rgba8(rgba);
+      if constexpr (kFloat)
+        for (int k = 0; k < 4; ++k) tb.colourf[k][idx] = rgba[k];
+    } else {
+      float out[4];
+      const uint32_t d8 = tb.colour8[idx];
+      for (int k = 0; k < 4; ++k) {
+        const float dst = kFloat ? tb.colourf[k][idx] : float((d8 >> (8 * k)) & 0xFFu) / 255.f;
+        out[k] = dst + w * (rgba[k] - dst);
+      }
+      tb.colour8[idx] = pack_rgba8(out);
+      if constexpr (kFloat)
+        for (int k = 0; k < 4; ++k) tb.colourf[k][idx] = out[k];
+    }
+    if (kWrite && depth) tb.depth[idx] = z;
+  };
+  for (int i = i0; i <= i1; ++i) {
+    const float s = (float(i) + 0.5f - a0) / len;  // line parameter
+    const float minor = xmajor ? l.ya + s * dy : l.xa + s * dx;
+    const int j = xmajor ? static_cast<int>(std::floor(minor)) : static_cast<int>(std::ceil(minor)) - 1;
+    const float z = l.za + s * (l.zb - l.za);
+    if (!l.smooth) {
+      const int x = xmajor ? i : j, y = xmajor ? j : i;
+      if (x < tc.x0 || x > tc.x1 || y < tc.y0 || y > tc.y1) continue;
+      if (kTest && !(z <= tb.depth[tile_index(x - tc.x0, y - tc.y0)])) continue;
+      float rgba[4];
+      shade(s, rgba);
+      plot(x, y, z, rgba, 1.f, true);
+      continue;
+    }
+    const int jl = static_cast<int>(std::floor(minor - 0.5f));  // nearest centres jl + 0.5, jl + 1.5
+    // coverage of the line [minor - 1/2, minor + 1/2] over the footprint [c - f/2, c + f/2]
+    const auto cover = [&](float c) {
+      return std::clamp(std::min(minor + 0.5f, c + 0.5f * fw) - std::max(minor - 0.5f, c - 0.5f * fw), 0.f, fw) / fw;
+    };
+    const float w0 = cover(float(jl) + 0.5f), w1 = cover(float(jl) + 1.5f);
+    // the step's pixels inside the tile (the major coordinate i is)
+    const int m0 = xmajor ? tc.y0 : tc.x0, m1 = xmajor ? tc.y1 : tc.x1;
+    if (jl + 1 < m0 || jl > m1) continue;
+    float rgba[4];
+    shade(s, rgba);
+    for (int k = 0; k < 2; ++k) {
+      const int jk = jl + k;
+      plot(xmajor ? i : jk, xmajor ? jk : i, z, rgba, k == 0 ? w0 : w1, jk == j);
+    }
   }
 }
 

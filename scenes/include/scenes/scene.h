@@ -18,6 +18,9 @@ namespace scenes {
 /// Options common to every scene, and the per-scene inputs.
 struct SceneOptions {
   bool helpers = true;       ///< draw the grid and axes helpers
+  /// box-filtered helper lines in the main view (raster::DrawState::smooth_lines): what
+  /// supersampled aliased lines converge to, at the cost of one sample (a quality knob)
+  bool line_aa = false;
   std::string albedo;        ///< bump: replace the procedural albedo (any image file)
   std::string normal_map;    ///< bump: replace the procedural normal map
   std::string height_map;    ///< bump: replace the procedural height map
@@ -83,7 +86,8 @@ raster::ClearValues clear_values();
 class HelperLayer {
  public:
   HelperLayer();
-  void draw(raster::Renderer& r, raster::Frame& f, const glm::mat4& view_proj) const;
+  /// smooth: box-filtered lines (raster::DrawState::smooth_lines), not GL's aliased ones.
+  void draw(raster::Renderer& r, raster::Frame& f, const glm::mat4& view_proj, bool smooth = false) const;
 
  private:
   std::vector<shading::LineVertex> grid_, axes_;
