@@ -104,12 +104,13 @@ raster::Renderer& renderer(int threads) {
 }
 
 void render(Target& t, const std::vector<ClipProgram::Vertex>& v, const std::vector<uint32_t>& idx,
-            const raster::DrawState& st, int threads) {
+            const raster::DrawState& st, int threads, const std::vector<uint32_t>& lines = {}) {
   raster::Frame f;
   raster::ClearValues cv;
   cv.colour[0] = 0.1f, cv.colour[1] = 0.2f, cv.colour[2] = 0.3f, cv.colour[3] = 0.f;
   f.begin(t.rt(), cv);
   f.draw(renderer(threads), ClipProgram{}, std::span(v), std::span(idx), st);
+  if (!lines.empty()) f.draw_lines(renderer(threads), ClipProgram{}, std::span(v), std::span(lines), st);
   f.render(renderer(threads));
   t.check_guards();
 }
@@ -138,9 +139,14 @@ void check_soup(Reader& in, int W, int H, uint8_t state) {
     vx.p[0] *= scale, vx.p[1] *= scale;
     for (float& c : vx.v) c = raw_varyings ? in.real() : finite_in(in.real(), -2.f, 2.f);
   }
+  // then line segments over the same vertices, aliased or smooth
+  const uint8_t lineState = in.byte();
+  st.smooth_lines = lineState & 1;
+  std::vector<uint32_t> lines(size_t(2) * ((lineState >> 1) % 32));
+  for (auto& i : lines) i = in.byte();
   Target a(W, H), b(W, H);
-  render(a, v, idx, st, 1);
-  render(b, v, idx, st, 2);
+  render(a, v, idx, st, 1, lines);
+  render(b, v, idx, st, 2, lines);
   if (a.c8 != b.c8 || a.cf != b.cf || a.d != b.d) fail("output differs between 1 and 2 threads");
   if (raw_varyings) return;
   for (size_t i = 0; i < size_t(W) * H; ++i) {
