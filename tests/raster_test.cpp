@@ -519,30 +519,71 @@ TEST(Raster, WritesNothingOutsideTheImage) {
   for (int i = 0; i < W * H; ++i) ASSERT_EQ(rgba[i], 0xFFFFFFFFu);
 }
 
-// RenderTarget::accumulate adds the frame's float colours (covered pixels and the
-// clear colour of empty tiles alike) to what the buffer holds.
-TEST(Raster, AccumulateAddsTheFloatColours) {
+// Frame::render_samples: each pixel the sum of the samples' float colours in sample
+// order times 1 / count (covered pixels and the clear colour of empty tiles alike),
+// the bytes from it, the depth of the first sample; and the same over batches that
+// carry their sums (SampleSums).
+TEST(Raster, RenderSamplesAveragesTheSamplesInOrder) {
   Renderer r(2);
   const int W = 150, H = 70;  // several tiles, some of them empty
-  const std::vector<ClipColour::Vertex> v{px(10, 10, W, H, 0.f, 0.25f, 0.5f, 1.f), px(60, 10, W, H, 0.f, 0.25f, 0.5f, 1.f),
-                                          px(10, 60, W, H, 0.f, 0.25f, 0.5f, 1.f)};
+  const float shade[3] = {0.25f, 0.7f, 0.1f};  // the triangle's red in each sample
+  std::vector<std::vector<ClipColour::Vertex>> v;
+  for (int k = 0; k < 3; ++k)  // sample k moves the triangle by k pixels and to depth k / 4
+    v.push_back({px(10.f + k, 10, W, H, 0.25f * k, shade[k], 0.5f, 1.f),
+                 px(60.f + k, 10, W, H, 0.25f * k, shade[k], 0.5f, 1.f),
+                 px(10.f + k, 60, W, H, 0.25f * k, shade[k], 0.5f, 1.f)});
   const std::vector<uint32_t> idx{0, 1, 2};
-  std::vector<float> once(size_t(W) * H * 4, -1.f), twice(size_t(W) * H * 4, 0.f);
   ClearValues cv;
   cv.colour[0] = 0.125f, cv.colour[1] = cv.colour[2] = 0.f;
+  raster::FrameOptions fo;
+  fo.float_colour = true;  // no rgba32f in the first target below
+  DrawState st;
+  st.cull = CullMode::kNone;
+  // each sample alone, into its own float target
+  std::vector<std::vector<float>> alone(3, std::vector<float>(size_t(W) * H * 4));
+  std::vector<float> depth0(size_t(W) * H);
   for (int k = 0; k < 3; ++k) {
-    RenderTarget t{W, H, nullptr, k == 0 ? once.data() : twice.data(), nullptr};
-    t.accumulate = k == 2;  // twice = store, then add
     Frame f;
-    f.begin(t, cv);
-    DrawState st;
-    st.cull = CullMode::kNone;
-    f.draw(r, ClipColour{}, std::span(v), std::span(idx), st);
+    f.begin({W, H, nullptr, alone[size_t(k)].data(), k == 0 ? depth0.data() : nullptr}, cv);
+    f.draw(r, ClipColour{}, std::span(v[size_t(k)]), std::span(idx), st);
     f.render(r);
   }
-  for (size_t i = 0; i < once.size(); ++i) ASSERT_EQ(twice[i], 2.f * once[i]) << i;
-  EXPECT_EQ(once[4 * (20 * W + 20) + 1], 0.5f);   // inside the triangle
-  EXPECT_EQ(once[4 * (60 * W + 140)], 0.125f);    // an empty tile: the clear colour
+  for (int batches : {1, 2}) {  // one call of 3, or calls of 2 and 1
+    std::vector<uint32_t> rgba8(size_t(W) * H);
+    std::vector<float> rgbaf(size_t(W) * H * 4), depth(size_t(W) * H), sums(size_t(W) * H * 4);
+    Frame frames[3];
+    for (int k = 0; k < 3; ++k) {
+      // only the last call writes the colours: its target is the one that counts
+      frames[k].begin({W, H, rgba8.data(), batches == 1 ? nullptr : rgbaf.data(), depth.data()}, cv, fo);
+      frames[k].draw(r, ClipColour{}, std::span(v[size_t(k)]), std::span(idx), st);
+    }
+    Frame* all[3] = {&frames[0], &frames[1], &frames[2]};
+    if (batches == 1) {
+      Frame::render_samples(r, all);
+    } else {
+      raster::SampleSums s{sums.data(), false, false, 3};
+      Frame::render_samples(r, std::span(all, 2), s);
+      s.add = true, s.resolve = true;
+      Frame::render_samples(r, std::span(all + 2, 1), s);
+    }
+    for (size_t p = 0; p < size_t(W) * H; ++p) {
+      float c[4];
+      for (int k = 0; k < 4; ++k) c[k] = (alone[0][4 * p + k] + alone[1][4 * p + k] + alone[2][4 * p + k]) * (1.f / 3.f);
+      ASSERT_EQ(rgba8[p], raster::pack_rgba8(c)) << p << " batches " << batches;
+      if (batches == 2)
+        for (int k = 0; k < 4; ++k) ASSERT_EQ(rgbaf[4 * p + k], c[k]) << p;
+      ASSERT_EQ(depth[p], depth0[p]) << p;
+    }
+    const auto red = [&](int x, int y) { return rgba8[size_t(y) * W + x] & 0xFF; };
+    EXPECT_EQ(red(20, 20), uint32_t(raster::to_unorm8((0.25f + 0.7f + 0.1f) * (1.f / 3.f))));  // in all three
+    EXPECT_EQ(red(140, 60), uint32_t(raster::to_unorm8(0.125f)));                               // an empty tile
+  }
+  // a sample shading 8-bit colours cannot be averaged
+  std::vector<uint32_t> rgba8(size_t(W) * H);
+  Frame f;
+  f.begin({W, H, rgba8.data(), nullptr, nullptr}, cv);
+  Frame* one[1] = {&f};
+  EXPECT_THROW(Frame::render_samples(r, one), std::invalid_argument);
 }
 
 TEST(Raster, ColourConversionRoundsHalfUpAndClamps) {

@@ -2,7 +2,11 @@
 #include "raster/framebuffer.h"
 
 #include <algorithm>
+#include <cstring>
 
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
 
 namespace raster {
 
@@ -20,10 +24,7 @@ void fill_tile(const RenderTarget& target, const ClearValues& cv, int x0, int y0
   for (int y = 0; y < h; ++y) {
     if (target.rgba8) std::fill_n(target.rgba8 + size_t(y0 + y) * target.rgba8_stride() + x0, w, c8);
     const size_t base = size_t(y0 + y) * target.width + x0;
-    if (target.rgba32f && target.accumulate)
-      for (int x = 0; x < w; ++x)
-        for (int c = 0; c < 4; ++c) target.rgba32f[4 * (base + x) + c] += cv.colour[c];
-    else if (target.rgba32f)
+    if (target.rgba32f)
       for (int x = 0; x < w; ++x)
         for (int c = 0; c < 4; ++c) target.rgba32f[4 * (base + x) + c] = cv.colour[c];
     if (target.depth) std::fill_n(target.depth + base, w, cv.depth);
@@ -53,6 +54,41 @@ void write_tile(const TileBuffers& tb, const RenderTarget& target, int x0, int y
       }
     }
   }
+#if defined(__AVX2__)
+  if ((target.rgba32f || target.depth) && kLanes == 8) {
+    // Packet by packet: the lanes permuted to row order (row 0 = x 0..3 in the low
+    // half), then each row's four pixels transposed to RGBA and stored as 64 bytes.
+    const __m256i perm = _mm256_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7);
+    for (int py = 0; py < h; py += 2) {
+      for (int px = 0; px < w; px += 4) {
+        const int idx = tile_index(px, py);
+        const int n = std::min(4, w - px), rows = std::min(2, h - py);
+        __m256 c[4];
+        for (int k = 0; k < 4; ++k) c[k] = _mm256_permutevar8x32_ps(_mm256_load_ps(tb.colourf[k] + idx), perm);
+        const __m256 z = _mm256_permutevar8x32_ps(_mm256_load_ps(tb.depth + idx), perm);
+        for (int row = 0; row < rows; ++row) {
+          const size_t o = size_t(y0 + py + row) * target.width + x0 + px;
+          if (target.rgba32f) {
+            __m128 r = row ? _mm256_extractf128_ps(c[0], 1) : _mm256_castps256_ps128(c[0]);
+            __m128 g = row ? _mm256_extractf128_ps(c[1], 1) : _mm256_castps256_ps128(c[1]);
+            __m128 b = row ? _mm256_extractf128_ps(c[2], 1) : _mm256_castps256_ps128(c[2]);
+            __m128 a = row ? _mm256_extractf128_ps(c[3], 1) : _mm256_castps256_ps128(c[3]);
+            _MM_TRANSPOSE4_PS(r, g, b, a);  // now pixel 0..3, each RGBA
+            alignas(16) float px4[16];
+            _mm_store_ps(px4, r), _mm_store_ps(px4 + 4, g), _mm_store_ps(px4 + 8, b), _mm_store_ps(px4 + 12, a);
+            std::memcpy(target.rgba32f + 4 * o, px4, sizeof(float) * 4 * size_t(n));
+          }
+          if (target.depth) {
+            alignas(16) float d4[4];
+            _mm_store_ps(d4, row ? _mm256_extractf128_ps(z, 1) : _mm256_castps256_ps128(z));
+            std::memcpy(target.depth + o, d4, sizeof(float) * size_t(n));
+          }
+        }
+      }
+    }
+    return;
+  }
+#endif
   if (target.rgba32f || target.depth) {
     // Packet by packet: lane l is pixel (px + kLaneX[l], py + kLaneY[l]).
     static constexpr int kLaneX[kLanes] = {0, 1, 0, 1, 2, 3, 2, 3};
@@ -66,10 +102,7 @@ void write_tile(const TileBuffers& tb, const RenderTarget& target, int x0, int y
           const size_t o = size_t(y0 + y) * target.width + x0 + x;
           if (target.rgba32f) {
             float* d = target.rgba32f + 4 * o;
-            if (target.accumulate)
-              for (int c = 0; c < 4; ++c) d[c] += tb.colourf[c][idx + l];
-            else
-              for (int c = 0; c < 4; ++c) d[c] = tb.colourf[c][idx + l];
+            for (int c = 0; c < 4; ++c) d[c] = tb.colourf[c][idx + l];
           }
           if (target.depth) target.depth[o] = tb.depth[idx + l];
         }

@@ -1,25 +1,26 @@
 // Tile scheduling (see pipeline.h).
 #include "raster/pipeline.h"
 
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+
 #include <tbb/enumerable_thread_specific.h>
 
 namespace raster {
 
-void Frame::render_tile(int tile, TileBuffers& tb, DeferredTile& ds) const {
+bool Frame::shade_tile(int tile, TileBuffers& tb, DeferredTile& ds) const {
   const int tx = tile % tiles_x_, ty = tile / tiles_x_;
   TileContext tc{&tb, tx * kTileSize, ty * kTileSize, 0, 0, options_.derivative_scale, &ds};
   tc.x1 = std::min(target_.width, tc.x0 + kTileSize) - 1;
   tc.y1 = std::min(target_.height, tc.y0 + kTileSize) - 1;
-  // A tile no primitive touches is the clear values, written straight out; the
-  // visibility buffer is needed only when a deferred draw touches the tile.
+  // A tile no primitive touches is the clear values; the visibility buffer is
+  // needed only when a deferred draw touches the tile.
   bool empty = true, deferred = false;
   for (size_t i = 0; i < used_; ++i)
     if (draws_[i]->touches(tile)) empty = false, deferred |= draws_[i]->deferrable();
-  if (empty) {
-    fill_tile(target_, clear_, tc.x0, tc.y0);
-    return;
-  }
-  tb.clear(clear_, target_.rgba32f != nullptr);
+  if (empty) return false;
+  tb.clear(clear_, float_colour());
   ds.reset();
   if (deferred) tb.clear_vis();
   // Shade what the deferred draws won so far: before a forward draw (lines) and at
@@ -33,7 +34,15 @@ void Frame::render_tile(int tile, TileBuffers& tb, DeferredTile& ds) const {
     draws_[i]->raster_tile(tc, tile);
   }
   flush();
-  write_tile(tb, target_, tc.x0, tc.y0);
+  return true;
+}
+
+void Frame::render_tile(int tile, TileBuffers& tb, DeferredTile& ds) const {
+  const int x0 = tile % tiles_x_ * kTileSize, y0 = tile / tiles_x_ * kTileSize;
+  if (shade_tile(tile, tb, ds))
+    write_tile(tb, target_, x0, y0);
+  else
+    fill_tile(target_, clear_, x0, y0);  // written straight out
 }
 
 void Frame::render_frames(Renderer& r, std::span<Frame* const> frames) {
@@ -56,6 +65,86 @@ void Frame::render_frames(Renderer& r, std::span<Frame* const> frames) {
   detail::annotated_parallel(&token, [&] {
     r.arena().execute([&] {
       tbb::parallel_for(tbb::blocked_range<int>(0, first.back(), 1), detail::annotated_task(&token, body),
+                        tbb::simple_partitioner());
+    });
+  });
+}
+
+void Frame::render_samples(Renderer& r, std::span<Frame* const> samples, const SampleSums& sums) {
+  if (samples.empty()) return;
+  const Frame& f0 = *samples[0];
+  const RenderTarget& out = f0.target_;
+  for (const Frame* f : samples) {
+    if (f->target_.width != out.width || f->target_.height != out.height)
+      throw std::invalid_argument("Frame::render_samples: the samples' sizes differ");
+    if (!f->float_colour()) throw std::invalid_argument("Frame::render_samples: a sample shades 8-bit colours");
+  }
+  if ((sums.add || !sums.resolve) && !sums.rgba)
+    throw std::invalid_argument("Frame::render_samples: sums across calls need SampleSums::rgba");
+  struct Scratch {
+    std::unique_ptr<TileBuffers> tb = std::make_unique<TileBuffers>();
+    std::unique_ptr<TileBuffers> sum = std::make_unique<TileBuffers>();  // colourf: the sum; depth
+    DeferredTile ds;
+  };
+  static tbb::enumerable_thread_specific<Scratch> buffers;
+  static const char token = 0;
+  constexpr int kPx = kTileSize * kTileSize;
+  const float inv = 1.f / float(sums.count > 0 ? sums.count : int(samples.size()));
+  // the first call writes the depth (of the first sample), the last the colours
+  RenderTarget colourOut = out, depthOut{out.width, out.height, nullptr, nullptr, out.depth};
+  if (sums.add) colourOut.depth = nullptr;
+  auto body = [&](const tbb::blocked_range<int>& rg) {
+    Scratch& sc = buffers.local();
+    TileBuffers &tb = *sc.tb, &sum = *sc.sum;
+    for (int tile = rg.begin(); tile < rg.end(); ++tile) {
+      const int x0 = tile % f0.tiles_x_ * kTileSize, y0 = tile / f0.tiles_x_ * kTileSize;
+      const int w = std::min(kTileSize, out.width - x0), h = std::min(kTileSize, out.height - y0);
+      // tile pixel (x, y) <-> sums.rgba, in both directions
+      const auto carry = [&](bool load) {
+        for (int y = 0; y < h; ++y)
+          for (int x = 0; x < w; ++x) {
+            float* p = sums.rgba + 4 * (size_t(y0 + y) * out.width + x0 + x);
+            const int i = tile_index(x, y);
+            for (int c = 0; c < 4; ++c) load ? (void)(sum.colourf[c][i] += p[c]) : (void)(p[c] = sum.colourf[c][i]);
+          }
+      };
+      // sample 0 straight into sum (its depth is the one written), the others added
+      // in order: the sums are those of adding the samples one by one
+      for (size_t k = 0; k < samples.size(); ++k) {
+        const Frame& f = *samples[k];
+        TileBuffers& dst = k == 0 ? sum : tb;
+        if (!f.shade_tile(tile, dst, sc.ds)) dst.clear(f.clear_, true);
+        if (k == 0 && sums.add) carry(true);
+        if (k > 0)
+          for (int c = 0; c < 4; ++c)
+            for (int i = 0; i < kPx; i += kLanes)
+              (vfloat::load_aligned(sum.colourf[c] + i) + vfloat::load_aligned(tb.colourf[c] + i))
+                  .store_aligned(sum.colourf[c] + i);
+      }
+      if (!sums.resolve) {
+        carry(false);
+        if (!sums.add && out.depth) write_tile(sum, depthOut, x0, y0);
+        continue;
+      }
+      // the average, and its bytes as the scalar pack_rgba8 rounds them (v * 255, then
+      // + 0.5: two roundings, not an fma)
+      const vfloat vinv(inv);
+      for (int i = 0; i < kPx; i += kLanes) {
+        vint packed(0);
+        for (int c = 0; c < 4; ++c) {
+          const vfloat v = vfloat::load_aligned(sum.colourf[c] + i) * vinv;
+          v.store_aligned(sum.colourf[c] + i);
+          const vfloat u = xsimd::min(xsimd::max(v, vfloat(0.f)), vfloat(1.f)) * vfloat(255.f);
+          packed = packed | (xsimd::batch_cast<int32_t>(u + vfloat(0.5f)) << (8 * c));
+        }
+        packed.store_aligned(reinterpret_cast<int32_t*>(sum.colour8 + i));
+      }
+      write_tile(sum, colourOut, x0, y0);
+    }
+  };
+  detail::annotated_parallel(&token, [&] {
+    r.arena().execute([&] {
+      tbb::parallel_for(tbb::blocked_range<int>(0, f0.tiles(), 1), detail::annotated_task(&token, body),
                         tbb::simple_partitioner());
     });
   });

@@ -40,26 +40,25 @@ class BumpScene final : public Scene {
   }
   std::string name() const override { return "bump"; }
 
-  void render(raster::Renderer& r, const raster::RenderTarget& target, double) override {
+ protected:
+  void draw_frame(raster::Renderer& r, raster::Frame& f, const raster::RenderTarget& target, double) override {
     const glm::mat4 vp = jittered(camera_.proj(float(target.width) / float(target.height)), target) * camera_.view();
-    frame_.begin(target, clear_values(), settings_.frame);
+    f.begin(target, clear_values(), settings_.frame);
     // Left to right: texture mapping, normal mapping, parallax mapping (static scene).
     shading::BumpUniforms u = uniforms_;
     u.viewProj = vp;
     u.model = modelMatrix(glm::vec3(-20.f, 0.f, 0.f), glm::vec3(0.f));
     u.normalMatrix = normalMatrix(u.model);
-    frame_.draw(r, shading::TextureMapProgram{u}, std::span(vertices_), std::span(indices_));
+    f.draw(r, shading::TextureMapProgram{u}, std::span(vertices_), std::span(indices_));
     u.model = modelMatrix(glm::vec3(0.f, 0.f, 0.f), glm::vec3(0.f));
     u.normalMatrix = normalMatrix(u.model);
-    frame_.draw(r, shading::NormalMapProgram{u}, std::span(vertices_), std::span(indices_));
+    f.draw(r, shading::NormalMapProgram{u}, std::span(vertices_), std::span(indices_));
     u.model = modelMatrix(glm::vec3(20.f, 0.f, 0.f), glm::vec3(0.f));
     u.normalMatrix = normalMatrix(u.model);
-    frame_.draw(r, shading::ParallaxProgram{u}, std::span(vertices_), std::span(indices_));
-    if (helpers_) helper_layer_.draw(r, frame_, vp, line_aa_);
-    frame_.render(r);
+    f.draw(r, shading::ParallaxProgram{u}, std::span(vertices_), std::span(indices_));
+    if (helpers_) helper_layer_.draw(r, f, vp, line_aa_);
   }
-  raster::FrameCounters counters() const override { return frame_.counters(); }
-
+  
  private:
   bool helpers_;
   bool line_aa_;
@@ -69,7 +68,6 @@ class BumpScene final : public Scene {
   std::vector<shading::MeshVertex> vertices_;
   std::vector<uint32_t> indices_;
   HelperLayer helper_layer_;
-  raster::Frame frame_;
 };
 
 }  // namespace

@@ -129,11 +129,11 @@ class EnvScene final : public Scene {
   }
 
   std::string name() const override { return "env"; }
-  raster::FrameCounters counters() const override { return frame_.counters(); }
   void setSkips(const EnvSkips& s) { skips_ = s; }
   const EnvFrameStats& stats() const { return stats_; }
 
-  void render(raster::Renderer& r, const raster::RenderTarget& target, double t) override {
+ protected:
+  void draw_frame(raster::Renderer& r, raster::Frame& f, const raster::RenderTarget& target, double t) override {
     const glm::mat4 vp = jittered(camera_.proj(float(target.width) / float(target.height)), target) * camera_.view();
     const glm::vec3 centre = sphereCentre(t);
     const glm::mat4 sphereModel = glm::translate(glm::mat4(1.f), centre);
@@ -208,10 +208,9 @@ class EnvScene final : public Scene {
     }
 
     // the main pass: sphere first, then the world
-    frame_.begin(target, clear_values(), settings_.frame);
-    frame_.draw(r, env, std::span(sphere_.vertices), std::span(sphere_.indices));
-    drawWorld(r, frame_, vp, camera_.position, false);
-    frame_.render(r);
+    f.begin(target, clear_values(), settings_.frame);
+    f.draw(r, env, std::span(sphere_.vertices), std::span(sphere_.indices));
+    drawWorld(r, f, vp, camera_.position, false);
   }
 
  private:
@@ -283,7 +282,7 @@ class EnvScene final : public Scene {
   textures::CubeMap* lastCube_ = nullptr;
   double lastCubeTime_ = 0.0;
   shading::CubeFeedback feedback_;
-  raster::Frame frame_, feedbackFrame_;
+  raster::Frame feedbackFrame_;
   std::array<raster::Frame, 6> cubeFrames_;
 };
 

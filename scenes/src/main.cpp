@@ -79,7 +79,7 @@ int run(const Options& o) {
   q.spp = o.spp > 0 ? o.spp : (q.reference ? 64 : 1);
   if (!scenes::valid_spp(q.spp)) throw std::runtime_error("--spp must be a square (1, 4, 9, 16, ...) up to 4096");
   raster::Renderer renderer(o.threads);
-  scenes::FrameImage img(o.width, o.height, exr || q.spp > 1);
+  scenes::FrameImage img(o.width, o.height, exr);
 
   for (int i = 0; i < o.warmup; ++i) scenes::render_quality(*scene, renderer, img, o.time, q);
 

@@ -2,11 +2,9 @@
 #include "scenes/quality.h"
 
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <vector>
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 namespace scenes {
 
@@ -27,13 +25,17 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
     return;
   }
   const int n = int(std::lround(std::sqrt(double(q.spp))));
-  const size_t px = size_t(out.width) * out.height;
-  // The samples' float colours are summed straight into acc by the tile writes
-  // (RenderTarget::accumulate). Kept across calls: a fresh allocation of this size
-  // costs more in page faults than the rendering.
-  static thread_local std::vector<float> acc_storage;  // float: 4096 samples of [0, 1] lose < 1e-4
-  acc_storage.resize(px * 4);
-  float* const acc = acc_storage.data();  // (the parallel loops below run on other threads)
+  // The samples recorded as frames, kBatch at a time, and rendered together tile by
+  // tile: a tile's samples are summed in cache (raster::Frame::render_samples); more
+  // than kBatch carry their sums in a full-size float buffer between batches. Both
+  // kept across calls (frames reuse their draw records; a fresh 33 MB buffer costs
+  // page faults). kBatch bounds the memory of the recorded frames.
+  constexpr int kBatch = 16;
+  static thread_local std::vector<std::unique_ptr<raster::Frame>> frames;
+  static thread_local std::vector<float> sums;
+  while (frames.size() < size_t(std::min(q.spp, kBatch))) frames.push_back(std::make_unique<raster::Frame>());
+  if (q.spp > kBatch) sums.resize(size_t(out.width) * out.height * 4);
+  std::vector<raster::Frame*> batch;
   // Fixed-seed jitter inside each cell (a 32-bit LCG: the same on every platform).
   uint32_t seed = 0x9E3779B9u;
   auto next = [&seed] {
@@ -41,30 +43,26 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
     return float(seed >> 8) * (1.f / 16777216.f);
   };
   rs.frame.derivative_scale = 1.f / float(n);
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      rs.jitter_x = (float(i) + next()) / float(n) - 0.5f;
-      rs.jitter_y = (float(j) + next()) / float(n) - 0.5f;
-      rs.same_frame = i > 0 || j > 0;
-      scene.set_render_settings(rs);
-      const bool first = i == 0 && j == 0;
-      raster::RenderTarget target{out.width, out.height, nullptr, acc,
-                                  first && !out.depth.empty() ? out.depth.data() : nullptr};
-      target.accumulate = !first;  // the first sample stores, the others add
-      scene.render(r, target, t);
+  rs.frame.float_colour = true;  // the samples are averaged in float
+  for (int k = 0; k < q.spp; ++k) {
+    const int i = k % n, j = k / n;
+    rs.jitter_x = (float(i) + next()) / float(n) - 0.5f;
+    rs.jitter_y = (float(j) + next()) / float(n) - 0.5f;
+    rs.same_frame = k > 0;
+    scene.set_render_settings(rs);
+    raster::Frame* f = frames[batch.size()].get();
+    scene.record(r, *f, out.target(), t);
+    batch.push_back(f);
+    if (int(batch.size()) == kBatch || k + 1 == q.spp) {
+      raster::SampleSums s;
+      s.rgba = sums.empty() ? nullptr : sums.data();
+      s.add = k + 1 > kBatch;
+      s.resolve = k + 1 == q.spp;
+      s.count = q.spp;
+      raster::Frame::render_samples(r, batch, s);
+      batch.clear();
     }
-  const float inv = 1.f / float(q.spp);
-  r.arena().execute([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, px, 1 << 14), [&](const tbb::blocked_range<size_t>& b) {
-      for (size_t p = b.begin(); p < b.end(); ++p) {
-        float c[4];
-        for (int k = 0; k < 4; ++k) c[k] = acc[4 * p + k] * inv;
-        if (!out.rgba32f.empty())
-          for (int k = 0; k < 4; ++k) out.rgba32f[4 * p + k] = c[k];
-        out.rgba8[p] = raster::pack_rgba8(c);
-      }
-    });
-  });
+  }
   scene.set_render_settings({});
 }
 

@@ -24,6 +24,16 @@ std::unique_ptr<Scene> make_scene(std::string_view name, const SceneOptions& opt
   throw std::invalid_argument("unknown scene '" + std::string(name) + "' (known: " + known + ")");
 }
 
+void Scene::render(raster::Renderer& r, const raster::RenderTarget& target, double t) {
+  record(r, frame_, target, t);
+  frame_.render(r);
+}
+
+void Scene::record(raster::Renderer& r, raster::Frame& f, const raster::RenderTarget& target, double t) {
+  draw_frame(r, f, target, t);
+  last_ = &f;
+}
+
 glm::mat4 Scene::jittered(const glm::mat4& proj, const raster::RenderTarget& target) const {
   if (settings_.jitter_x == 0.f && settings_.jitter_y == 0.f) return proj;
   // Sampling at (i + 0.5 + jx, j + 0.5 + jy) = moving the image by (-jx, -jy) pixels:

@@ -19,7 +19,8 @@ class ToonScene final : public Scene {
   }
   std::string name() const override { return "toon"; }
 
-  void render(raster::Renderer& r, const raster::RenderTarget& target, double t) override {
+ protected:
+  void draw_frame(raster::Renderer& r, raster::Frame& f, const raster::RenderTarget& target, double t) override {
     const glm::mat4 vp = jittered(camera_.proj(float(target.width) / float(target.height)), target) * camera_.view();
     const float a = float(0.5 * t);
     const glm::mat4 model = modelMatrix(glm::vec3(0.f), glm::vec3(-a, a, 0.f));
@@ -27,12 +28,10 @@ class ToonScene final : public Scene {
     prog.fast_rsqrt = fast_rsqrt_;
     prog.mvp = vp * model;
     prog.normal_matrix = normalMatrix(model);
-    frame_.begin(target, clear_values(), settings_.frame);
-    frame_.draw(r, prog, std::span(vertices_), std::span(indices_));
-    if (helpers_) helper_layer_.draw(r, frame_, vp, line_aa_);
-    frame_.render(r);
+    f.begin(target, clear_values(), settings_.frame);
+    f.draw(r, prog, std::span(vertices_), std::span(indices_));
+    if (helpers_) helper_layer_.draw(r, f, vp, line_aa_);
   }
-  raster::FrameCounters counters() const override { return frame_.counters(); }
 
  private:
   bool helpers_;
@@ -42,7 +41,6 @@ class ToonScene final : public Scene {
   std::vector<shading::MeshVertex> vertices_;
   std::vector<uint32_t> indices_;
   HelperLayer helper_layer_;
-  raster::Frame frame_;
 };
 
 }  // namespace

@@ -23,7 +23,6 @@ struct RenderTarget {
   float* rgba32f = nullptr;   ///< width*height*4 floats, unclamped shader output
   float* depth = nullptr;     ///< width*height window depths in [0, 1]
   int stride = 0;             ///< pixels from one rgba8 row to the next (0: width)
-  bool accumulate = false;    ///< rgba32f += the frame's colours instead of = (supersampling)
 
   int rgba8_stride() const { return stride > 0 ? stride : width; }
 };

@@ -41,6 +41,15 @@ struct DrawState {
   bool smooth_lines = false;
 };
 
+/// Sums carried across Frame::render_samples calls, for more samples than are recorded
+/// at once: each call adds its samples to the sums of the earlier ones.
+struct SampleSums {
+  float* rgba = nullptr;  ///< width*height*4 float sums, interleaved (needed unless one call)
+  bool add = false;       ///< start from rgba's sums (an earlier call's samples)
+  bool resolve = true;    ///< the last call: write the average of `count` to the target
+  int count = 0;          ///< samples over all calls (0: this call's)
+};
+
 /// Counters of a frame's input (summed over draws).
 struct FrameCounters {
   int64_t triangles = 0;     ///< triangles submitted
@@ -56,8 +65,12 @@ struct FrameOptions {
   /// one), one fragment at a time: the reference renderer's mode.
   bool reference = false;
   /// Scale of the derivatives handed to fragment(): 1 / sqrt(samples per pixel)
-  /// when supersampling, so that texture filters match the sample spacing.
+  /// when supersampling, so that texture filters match the sample spacing (and
+  /// smooth lines their footprint; values outside (0, 1] are taken as 1 there).
   float derivative_scale = 1.f;
+  /// Shade into the tiles' float colour planes even when the target has no
+  /// rgba32f: what Frame::render_samples averages.
+  bool float_colour = false;
   /// Deferred shading: rasterize every triangle of a tile first, recording the
   /// visible triangle per pixel, then shade each visible pixel once, in full packets.
   /// The image is byte-identical to forward shading (tested); deferred is faster
@@ -403,8 +416,23 @@ class Frame {
   /// Renders the tiles of several frames as one parallel job.
   static void render_frames(Renderer& r, std::span<Frame* const> frames);
 
+  /// Renders frames recorded on the same target as the samples of one image (the
+  /// supersampling of scenes::render_quality): tile by tile, each sample's tile is
+  /// rendered in turn and the float colours summed in cache in sample order, then
+  /// the tile is written once into the first frame's target: rgba32f = sum / n,
+  /// rgba8 from it, depth the first sample's. The frames must shade float colours
+  /// (float_colour()); their other targets are not written. Throws
+  /// std::invalid_argument when the frames' sizes differ or one shades 8-bit colours.
+  static void render_samples(Renderer& r, std::span<Frame* const> samples, const SampleSums& sums = {});
+
   /// Renders one tile (index tile) of this frame with the given buffers.
   void render_tile(int tile, TileBuffers& tb, DeferredTile& ds) const;
+  /// Rasterizes and shades one tile into tb without writing it out; false (tb
+  /// untouched) when no primitive touches the tile, which then holds the clear values.
+  bool shade_tile(int tile, TileBuffers& tb, DeferredTile& ds) const;
+  const ClearValues& clear_values() const { return clear_; }
+  /// Whether the tiles shade float colours (an rgba32f target or FrameOptions::float_colour).
+  bool float_colour() const { return target_.rgba32f != nullptr || options_.float_colour; }
 
  private:
   template <class D>
@@ -428,7 +456,7 @@ class Frame {
     D& d = record<D>();
     d.prog = prog;
     d.state = st;
-    d.float_target = target_.rgba32f != nullptr;
+    d.float_target = float_colour();
     d.reference = options_.reference;
     run_vertex_stage(r, prog, vertices, d.verts);
     return d;

@@ -410,7 +410,8 @@ void raster_line(const P& prog, const LineSetup<N>& l, const TileContext& tc) {
   i0 = std::max(i0, t0);
   i1 = std::min(i1, t1);
   TileBuffers& tb = *tc.tb;
-  const float fw = tc.derivative_scale;  // the sample's footprint in pixels (1 / n at n x n spp)
+  // the sample's footprint in pixels (1 / n at n x n spp; 1 for anything not in (0, 1])
+  const float fw = tc.derivative_scale > 0.f && tc.derivative_scale <= 1.f ? tc.derivative_scale : 1.f;
   const auto shade = [&](float s, float rgba[4]) {
     const float q = l.wa + s * (l.wb - l.wa);
     float v[N > 0 ? N : 1];

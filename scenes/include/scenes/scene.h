@@ -53,18 +53,29 @@ class Scene {
  public:
   virtual ~Scene() = default;
   virtual std::string name() const = 0;
-  virtual void render(raster::Renderer& r, const raster::RenderTarget& target, double t) = 0;
-  /// Counters of the last frame rendered (main view).
-  virtual raster::FrameCounters counters() const = 0;
+  /// record() into the scene's own frame, then renders its tiles.
+  void render(raster::Renderer& r, const raster::RenderTarget& target, double t);
+  /// Begins f on target and records the main view's draws at time t, leaving the
+  /// tiles to f.render() or raster::Frame::render_samples(); work the view needs
+  /// first (the env cube pass) is done here.
+  void record(raster::Renderer& r, raster::Frame& f, const raster::RenderTarget& target, double t);
+  /// Counters of the last frame recorded (main view).
+  raster::FrameCounters counters() const { return last_ ? last_->counters() : raster::FrameCounters{}; }
 
   /// Settings for the following frames (sample offset, reference shading).
   void set_render_settings(const RenderSettings& s) { settings_ = s; }
   const RenderSettings& render_settings() const { return settings_; }
 
  protected:
+  /// The scene's part of record(): f.begin(target, ...) and the draws.
+  virtual void draw_frame(raster::Renderer& r, raster::Frame& f, const raster::RenderTarget& target, double t) = 0;
   /// proj moved so that pixel centres sample at the jittered offset.
   glm::mat4 jittered(const glm::mat4& proj, const raster::RenderTarget& target) const;
   RenderSettings settings_;
+
+ private:
+  raster::Frame frame_;
+  const raster::Frame* last_ = nullptr;
 };
 
 /// The scene names, default first.
