@@ -428,43 +428,61 @@ TEST(Raster, LinesAreOnePixelWideAndDepthTested) {
 }
 
 // DrawState::smooth_lines: each step covers the two pixels nearest the minor
-// coordinate m with weights 1 - |m - centre|, blended over what is there.
-TEST(Raster, SmoothLinesSplitEachStepByDistanceToThePixelCentres) {
-  Renderer r(1);
-  const int W = 40, H = 24;
-  // rows at 6.25 (x-major) and a column at 30.875 (y-major; both exact in the 8
-  // sub-pixel bits window coordinates are snapped to), red on black; a
-  // third line through pixel centres (y = 17.5) covers one row, as an aliased line
-  std::vector<ClipColour::Vertex> line{px(2.f, 6.25f, W, H, 0.f, 1, 0, 0),  px(28.f, 6.25f, W, H, 0.f, 1, 0, 0),
-                                       px(30.875f, 9.f, W, H, 0.f, 1, 0, 0), px(30.875f, 15.f, W, H, 0.f, 1, 0, 0),
-                                       px(2.f, 17.5f, W, H, 0.f, 1, 0, 0),  px(28.f, 17.5f, W, H, 0.f, 1, 0, 0)};
-  std::vector<uint32_t> li{0, 1, 2, 3, 4, 5};
-  for (bool floatTarget : {false, true}) {
-    std::vector<uint32_t> rgba(W * H);
-    std::vector<float> rgbaf(size_t(W) * H * 4);
-    Frame f;
-    f.begin({W, H, rgba.data(), floatTarget ? rgbaf.data() : nullptr, nullptr}, {});
-    DrawState st;
-    st.smooth_lines = true;
-    f.draw_lines(r, LineColour{}, std::span(line), std::span(li), st);
-    f.render(r);
-    const auto red = [&](int x, int y) { return floatTarget ? rgbaf[4 * size_t(y * W + x)] : float(rgba[y * W + x] & 0xFF) / 255.f; };
-    const float tol = floatTarget ? 1e-6f : 0.5f / 255.f;
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) {
-        float want = 0.f;
-        if (x >= 2 && x < 28 && y == 5) want = 0.25f;  // centre 5.5: 0.75 away
-        if (x >= 2 && x < 28 && y == 6) want = 0.75f;  // centre 6.5: 0.25 away
-        if (x >= 2 && x < 28 && y == 17) want = 1.f;
-        if (y >= 9 && y < 15 && x == 30) want = 0.625f;  // centre 30.5: 0.375 away
-        if (y >= 9 && y < 15 && x == 31) want = 0.375f;
-        ASSERT_NEAR(red(x, y), want, tol) << x << "," << y << (floatTarget ? " float" : " rgba8");
-      }
+// coordinate m with weights 1 - |m - centre|, blended over what is there:
+// dst + w (src - dst) in every channel. Red lines over a blue-grey clear colour in a
+// 128x96 image: a row and a column crossing the tile boundaries at 64 (each step's
+// two pixels in different tiles), and at a sample footprint f = 1/2 (FrameOptions::
+// derivative_scale) the weights |[m - 1/2, m + 1/2] n [c - 1/4, c + 1/4]| / (1/2).
+TEST(Raster, SmoothLinesBlendEachStepByCoverageOfThePixelCentres) {
+  Renderer r(2);
+  const int W = 128, H = 96;
+  // a row at 64.25 (x-major), a column at 63.75 (y-major), a row through pixel
+  // centres at 17.5, a row at 6.125 (all exact in the 8 sub-pixel bits)
+  std::vector<ClipColour::Vertex> line{px(2.f, 64.25f, W, H, 0.f, 1, 0, 0),  px(50.f, 64.25f, W, H, 0.f, 1, 0, 0),
+                                       px(63.75f, 70.f, W, H, 0.f, 1, 0, 0), px(63.75f, 90.f, W, H, 0.f, 1, 0, 0),
+                                       px(2.f, 17.5f, W, H, 0.f, 1, 0, 0),   px(28.f, 17.5f, W, H, 0.f, 1, 0, 0),
+                                       px(70.f, 6.125f, W, H, 0.f, 1, 0, 0), px(100.f, 6.125f, W, H, 0.f, 1, 0, 0)};
+  std::vector<uint32_t> li{0, 1, 2, 3, 4, 5, 6, 7};
+  raster::ClearValues cv;
+  cv.colour[0] = 0.2f, cv.colour[1] = 0.4f, cv.colour[2] = 0.6f, cv.colour[3] = 1.f;
+  for (float f : {1.f, 0.5f}) {
+    for (bool floatTarget : {false, true}) {
+      std::vector<uint32_t> rgba(W * H);
+      std::vector<float> rgbaf(size_t(W) * H * 4);
+      raster::FrameOptions fo;
+      fo.derivative_scale = f;
+      Frame fr;
+      fr.begin({W, H, rgba.data(), floatTarget ? rgbaf.data() : nullptr, nullptr}, cv, fo);
+      DrawState st;
+      st.smooth_lines = true;
+      fr.draw_lines(r, LineColour{}, std::span(line), std::span(li), st);
+      fr.render(r);
+      const auto chan = [&](int x, int y, int c) {
+        return floatTarget ? rgbaf[4 * size_t(y * W + x) + c] : float((rgba[y * W + x] >> (8 * c)) & 0xFF) / 255.f;
+      };
+      const float tol = floatTarget ? 1e-6f : 0.5f / 255.f + 1e-6f;
+      for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+          float w = 0.f;  // coverage of the red lines
+          if (x >= 2 && x < 50 && y == 63) w = f == 1.f ? 0.25f : 0.f;  // centre 63.5: 0.75 away
+          if (x >= 2 && x < 50 && y == 64) w = f == 1.f ? 0.75f : 1.f;  // centre 64.5: 0.25 away
+          if (y >= 70 && y < 90 && x == 63) w = f == 1.f ? 0.75f : 1.f;  // centre 63.5: 0.25 away
+          if (y >= 70 && y < 90 && x == 64) w = f == 1.f ? 0.25f : 0.f;
+          if (x >= 2 && x < 28 && y == 17) w = 1.f;
+          if (x >= 70 && x < 100 && y == 5) w = f == 1.f ? 0.375f : 0.25f;  // centre 5.5: 0.625 away
+          if (x >= 70 && x < 100 && y == 6) w = f == 1.f ? 0.625f : 0.75f;  // centre 6.5: 0.375 away
+          const float want[4] = {0.2f + w * 0.8f, 0.4f * (1.f - w), 0.6f * (1.f - w), 1.f};
+          for (int c = 0; c < 4; ++c)
+            ASSERT_NEAR(chan(x, y, c), want[c], tol) << x << "," << y << " channel " << c << " f " << f
+                                                       << (floatTarget ? " float" : " rgba8");
+        }
+    }
   }
 }
 
 // Smooth lines are depth-tested per pixel and write depth only where the aliased
-// line would (the pixel holding the line's centre).
+// line would (the pixel holding the line's centre): a line at y = 10.3 behind a
+// triangle that hides row 9 (not row 10) of its right half.
 TEST(Raster, SmoothLinesAreDepthTestedAndWriteTheAliasedPixelsDepth) {
   Renderer r(1);
   const int W = 40, H = 20;
@@ -472,30 +490,27 @@ TEST(Raster, SmoothLinesAreDepthTestedAndWriteTheAliasedPixelsDepth) {
   std::vector<float> depth(W * H);
   Frame f;
   f.begin({W, H, rgba.data(), nullptr, depth.data()}, {});
-  std::vector<ClipColour::Vertex> tri{px(20, -10, W, H, -0.5f, 0, 0, 1), px(60, 10, W, H, -0.5f, 0, 0, 1),
-                                      px(20, 30, W, H, -0.5f, 0, 0, 1)};
-  std::vector<uint32_t> ti{0, 1, 2};
+  std::vector<ClipColour::Vertex> quad{px(20, 0, W, H, -0.5f, 0, 0, 1), px(40, 0, W, H, -0.5f, 0, 0, 1),
+                                       px(40, 9.875f, W, H, -0.5f, 0, 0, 1), px(20, 9.875f, W, H, -0.5f, 0, 0, 1)};
+  std::vector<uint32_t> qi{0, 1, 2, 0, 2, 3};
   DrawState st;
   st.cull = CullMode::kNone;
-  f.draw(r, ClipColour{}, std::span(tri), std::span(ti), st);
+  f.draw(r, ClipColour{}, std::span(quad), std::span(qi), st);
   std::vector<ClipColour::Vertex> line{px(2.f, 10.3f, W, H, 0.f, 1, 0, 0), px(38.f, 10.3f, W, H, 0.f, 1, 0, 0)};
   std::vector<uint32_t> li{0, 1};
   st.smooth_lines = true;
   f.draw_lines(r, LineColour{}, std::span(line), std::span(li), st);
   f.render(r);
-  const float clearDepth = depth[0];
+  const float clearDepth = 1.f;
   for (int x = 2; x < 38; ++x) {
-    const bool hidden = x >= 20;  // behind the triangle (the right half of rows 9, 10)
-    const uint32_t r9 = rgba[9 * W + x] & 0xFF, r10 = rgba[10 * W + x] & 0xFF;
-    if (hidden) {
-      EXPECT_EQ(r9, 0u) << x;
-      EXPECT_EQ(r10, 0u) << x;
-      continue;
-    }
-    EXPECT_EQ(r9, 51u) << x;    // centre 9.5: 0.8 away, 0.2 * 255
-    EXPECT_EQ(r10, 204u) << x;  // centre 10.5: 0.2 away
-    EXPECT_EQ(depth[9 * W + x], clearDepth) << x;
-    EXPECT_NE(depth[10 * W + x], clearDepth) << x;
+    const uint32_t p9 = rgba[9 * W + x], p10 = rgba[10 * W + x];
+    if (x >= 20)
+      EXPECT_EQ(p9 & 0xFFFFFFu, 0xFF0000u) << x;  // hidden: the triangle's blue
+    else
+      EXPECT_EQ(p9 & 0xFFu, 51u) << x;  // centre 9.5: 0.8 away (10.3 snaps to 10.30078), 0.2 * 255
+    EXPECT_EQ(p10 & 0xFFu, 204u) << x;  // centre 10.5: 0.2 away, visible everywhere
+    EXPECT_EQ(depth[10 * W + x], 0.5f) << x;                       // the aliased pixel: the line's depth
+    EXPECT_EQ(depth[9 * W + x], x >= 20 ? 0.25f : clearDepth) << x;  // the triangle's, or the clear
   }
 }
 

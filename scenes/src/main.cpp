@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
                "bump, env: texture LOD with a polynomial log2 (lambda off by < 1e-4)");
   app.add_flag("--line-aa", o.scene_opts.line_aa,
                "Box-filtered helper lines (two pixels per step, blended by coverage) instead of aliased 1-pixel lines: "
-               "what supersampling converges to, at no extra samples; changes the image (quality knob)");
+               "about what supersampling converges to, at no extra samples; changes the image (quality knob)");
   app.add_option("--albedo", o.scene_opts.albedo, "bump: albedo image file (replaces the procedural bricks)");
   app.add_option("--normal-map", o.scene_opts.normal_map, "bump: tangent-space normal map image file");
   app.add_option("--height-map", o.scene_opts.height_map, "bump: height map image file (grey)");

@@ -7,10 +7,12 @@
 //   byte 3      vertex count - 1 (mod 64)        byte 4  triangle count (mod 64)
 //   then        3 index bytes per triangle (indices past the vertices are allowed)
 //   then        7 floats per vertex: clip x, y, z, w and three varyings
+//   then        line state: bit 0 smooth lines, bits 1-5 segment count; then 2 index
+//               bytes per segment (mod the vertex count), drawn after the triangles
 //
 // Invariants checked (a violation aborts with a message):
 //   - nothing is written outside the planes (sentinel guards; ASan sees it too);
-//   - with finite varyings, every colour and depth value is finite;
+//   - with finite varyings, every colour and depth value is finite (lines too);
 //   - rendering with 1 and with 2 threads gives identical bytes;
 //   - a closed fan derived from the same input (centre on screen, rim far away,
 //     possibly beyond the guard band, arbitrary w) covers every pixel exactly once
@@ -143,7 +145,7 @@ void check_soup(Reader& in, int W, int H, uint8_t state) {
   const uint8_t lineState = in.byte();
   st.smooth_lines = lineState & 1;
   std::vector<uint32_t> lines(size_t(2) * ((lineState >> 1) % 32));
-  for (auto& i : lines) i = in.byte();
+  for (auto& i : lines) i = uint32_t(in.byte() % nv);
   Target a(W, H), b(W, H);
   render(a, v, idx, st, 1, lines);
   render(b, v, idx, st, 2, lines);

@@ -80,8 +80,9 @@ CubeMap::CubeMap(int size, bool mipmaps) {
     size_[l] = size_[levels_ - 1];
     for (int f = 0; f < 6; ++f) offset_[f * kMaxLevels + l] = offset_[f * kMaxLevels + levels_ - 1];
   }
-  // + 8: lane::windowPairs loads 8 texels from a footprint's first column
-  data_.assign(size_t(off) + 8, packRgba8(0, 0, 0, 255));
+  // + 24: lane::windowPairs loads 8 texels from a footprint's first column and
+  // prefetches 16 texels further on (the prefetch address stays inside the buffer)
+  data_.assign(size_t(off) + 24, packRgba8(0, 0, 0, 255));
 
   // border tables: each border texel's centre, on the face plane extended by one texel,
   // projected back onto the cube lands on the nearest texel of the neighbouring face

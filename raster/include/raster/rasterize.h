@@ -386,12 +386,15 @@ struct LineSetup {
 ///
 /// A smooth line (LineSetup::smooth) is instead box-filtered across: at each step
 /// the two pixels whose centres are nearest the minor coordinate m get the weights
-/// 1 - |m - centre| (the 1-pixel-wide line convolved with the pixel's box, which is
-/// what the average of many jittered aliased lines converges to), each blended over
-/// what the tile holds: dst + w (src - dst). When supersampling (n x n samples, the
+/// 1 - |m - centre| (the 1-pixel-wide line convolved with the pixel's box: what the
+/// average of many jittered aliased lines converges to for a line along an axis; a
+/// sloped line's converged profile is a little wider), each blended over what the
+/// tile holds: dst + w (src - dst). When supersampling (n x n samples, the
 /// TileContext's derivative_scale f = 1/n), the box is the sample's cell, f wide:
 /// w = |[m - 1/2, m + 1/2] intersected with [centre - f/2, centre + f/2]| / f, so
-/// that the average of the n x n samples is again the pixel's box filter. The fragment is shaded once per step,
+/// that the n x n samples average to about the pixel's box filter (exactly for
+/// samples at the cells' centres). Coincident lines over-count (coverage taken as
+/// opacity): two lines on the same pixels blend twice. The fragment is shaded once per step,
 /// at the line's point; depth is tested per pixel and written only to the pixel the
 /// aliased line would draw.
 template <class P, int N, bool kTest, bool kWrite, bool kFloat, bool kRef>
@@ -472,6 +475,13 @@ void raster_line(const P& prog, const LineSetup<N>& l, const TileContext& tc) {
     // the step's pixels inside the tile (the major coordinate i is)
     const int m0 = xmajor ? tc.y0 : tc.x0, m1 = xmajor ? tc.y1 : tc.x1;
     if (jl + 1 < m0 || jl > m1) continue;
+    // shaded only when one of the two pixels is visible (plot tests them again)
+    const auto visible = [&](int jk, float w) {
+      const int x = xmajor ? i : jk, y = xmajor ? jk : i;
+      if (x < tc.x0 || x > tc.x1 || y < tc.y0 || y > tc.y1 || !(w > 0.f)) return false;
+      return !kTest || z <= tb.depth[tile_index(x - tc.x0, y - tc.y0)];
+    };
+    if (!visible(jl, w0) && !visible(jl + 1, w1)) continue;
     float rgba[4];
     shade(s, rgba);
     for (int k = 0; k < 2; ++k) {

@@ -90,7 +90,8 @@ inline void gatherPair(const int32_t* p, const xsimd::batch<int32_t, A>& i, xsim
 /// (magnified or near 1:1 lookups, the common case of a coherent packet): up to four
 /// row loads of 8 texels and in-register permutes. Returns false (nothing written)
 /// when the footprint is wider; the caller gathers then. p must be readable 8 texels
-/// past the last pair read. Scalars and other lane counts always return false.
+/// from the first texel of each row read, and lie 16 texels beyond it still inside
+/// the buffer (a prefetch). Scalars and other lane counts always return false.
 inline bool windowPairs(const int32_t*, int32_t, int32_t, int32_t, int32_t&, int32_t&, int32_t&, int32_t&) {
   return false;
 }
@@ -117,8 +118,9 @@ inline bool windowPairs(const int32_t* p, int32_t stride, const xsimd::batch<int
     const __m256i i0 = _mm256_sub_epi32(xs, xmin), i1 = _mm256_add_epi32(i0, _mm256_set1_epi32(1));
     const __m256i dy = _mm256_sub_epi32(ys, ymin);
     const int32_t* row = p + ptrdiff_t(_mm256_cvtsi256_si32(ymin)) * stride + _mm256_cvtsi256_si32(xmin);
-    // the rows' next cache line: the packets to the right read it next (the loads
-    // below would otherwise stall on it, rows being a face's width apart)
+    // 16 texels (64 bytes) on in each row: the cache line the packets to the right
+    // read next (the loads below would otherwise stall on it, rows being a face's
+    // width apart)
     for (int k = 0; k <= spanY + 1; ++k)
       _mm_prefetch(reinterpret_cast<const char*>(row + ptrdiff_t(k) * stride + 16), _MM_HINT_T0);
     // row 0 feeds the upper pair only, row spanY + 1 the lower pair only
