@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "scenes/compare.h"
@@ -107,6 +108,16 @@ TEST(Quality, SmoothHelperLinesLowerTheErrorAgainstTheReference) {
   const auto dSeed = scenes::compare_images(rgb(render("env", 240, 135, 1.0, {})).data(), truth.data(), 240, 135);
   const auto dAa = scenes::compare_images(rgb(aa).data(), truth.data(), 240, 135);
   EXPECT_LT(dAa.rms, 0.8 * dSeed.rms);
+}
+
+// QualitySettings::progress: called after each batch of 16 samples and at the end.
+TEST(Quality, ProgressReportsEachBatchOfSamples) {
+  scenes::QualitySettings q;
+  q.spp = 36;
+  std::vector<std::pair<int, int>> calls;
+  q.progress = [&](int done, int total) { calls.emplace_back(done, total); };
+  render("toon", 32, 18, 1.0, q);
+  EXPECT_EQ(calls, (std::vector<std::pair<int, int>>{{16, 36}, {32, 36}, {36, 36}}));
 }
 
 TEST(Quality, SamplesPerPixelMustBeASquare) {

@@ -42,11 +42,11 @@ struct Options {
   scenes::SceneOptions scene_opts;
 };
 
-void progress(int done, int total) {
+void progress(int done, int total, const char* what = "frames") {
   const int width = 40;
   const int filled = total ? done * width / total : width;
-  std::fprintf(stderr, "\r[%.*s%*s] %d/%d frames", filled, "########################################",
-               width - filled, "", done, total);
+  std::fprintf(stderr, "\r[%.*s%*s] %d/%d %s", filled, "########################################",
+               width - filled, "", done, total, what);
   if (done == total) std::fputc('\n', stderr);
   std::fflush(stderr);
 }
@@ -84,6 +84,9 @@ int run(const Options& o) {
   for (int i = 0; i < o.warmup; ++i) scenes::render_quality(*scene, renderer, img, o.time, q);
 
   const bool show_progress = o.frames > 1 && isatty(STDERR_FILENO);
+  // one long frame (many samples): a bar over its samples instead
+  if (o.frames == 1 && o.warmup == 0 && q.spp > 16 && isatty(STDERR_FILENO))
+    q.progress = [](int done, int total) { progress(done, total, "samples"); };
   std::vector<double> ms;
   for (int i = 0; i < o.frames; ++i) {
     const double t = o.time + i / 60.0;

@@ -61,6 +61,7 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
       s.count = q.spp;
       raster::Frame::render_samples(r, batch, s);
       batch.clear();
+      if (q.progress) q.progress(k + 1, q.spp);
     }
   }
   scene.set_render_settings({});

@@ -9,6 +9,8 @@
 // scalar instance (exact powers and normalizations, per-sample filtering).
 #pragma once
 
+#include <functional>
+
 #include "scenes/output.h"
 #include "scenes/scene.h"
 
@@ -18,6 +20,8 @@ struct QualitySettings {
   int spp = 1;             ///< samples per pixel, a square: 1, 4, 9, 16, ...
   bool reference = false;  ///< double-precision scalar shading
   raster::FrameOptions::Shading shading = raster::FrameOptions::Shading::kAuto;
+  /// Called after each batch of samples with (samples done, spp), if set.
+  std::function<void(int, int)> progress;
 };
 
 /// Whether n is a perfect square >= 1 (valid spp).
