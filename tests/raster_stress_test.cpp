@@ -403,6 +403,27 @@ TEST(RasterStress, VertexAtWZeroIsAPointAtInfinity) {
   }
 }
 
+// A line from a far vertex (w = 5e16) to one at w = 1e-39, inside the volume in
+// x, y, z: the cut at w = kMinW lands exactly on that plane (a float lerp left
+// w at 1e-39, whose 1/w is inf, and the colours NaN: found by the fuzzer).
+TEST(RasterStress, LineToAVertexNearWZeroStaysFinite) {
+  const int W = 3, H = 143;
+  for (bool smooth : {false, true}) {
+    std::vector<ClipProgram::Vertex> v{{0.f, 0.f, 0.f, 5.4e16f, 0.25f, 0.5f, 1.f},
+                                       {0.f, 0.f, 0.f, 1e-39f, -0.25f, 0.5f, 1.f}};
+    Target t(W, H);
+    Frame f;
+    ClearValues cv;
+    f.begin(t.rt(), cv);
+    DrawState st = no_cull_no_depth();
+    st.smooth_lines = smooth;
+    const std::vector<uint32_t> idx{0, 1};
+    f.draw_lines(renderer(), ClipProgram{}, std::span(v), std::span(idx), st);
+    f.render(renderer());
+    ASSERT_TRUE(t.Sane()) << "smooth " << smooth;
+  }
+}
+
 // All three vertices at w = 0 (or w = -0): no point of the triangle is finite.
 TEST(RasterStress, TriangleAllAtWZeroDrawsNothing) {
   const int W = 32, H = 32;

@@ -87,24 +87,37 @@ int clip_polygon(const float* a, const float* b, const float* c, int stride, uin
 }
 
 bool clip_segment(float* a, float* b, int stride, uint32_t planes, const GuardBand& gb) {
-  float t0 = 0.f, t1 = 1.f;
+  if (stride > 64) return false;
+  // Plane by plane as clip_polygon: in double, the cut end put exactly on the plane
+  // (with huge end points a float lerp can stay outside it: w left at 0 or below
+  // kMinW, whose 1/w is inf), then both ends clamped into the clip volume.
   for (int p = 0; p < kClipPlaneCount; ++p) {
     if (!(planes & (1u << p))) continue;
-    const float da = gb.distance(a, p);
-    const float db = gb.distance(b, p);
-    if (!(da >= 0.f) && !(db >= 0.f)) return false;
-    if (da < 0.f) t0 = std::max(t0, da / (da - db));
-    else if (db < 0.f) t1 = std::min(t1, da / (da - db));
-    if (!(t0 <= t1)) return false;
+    const double da = ddist(gb, a, p), db = ddist(gb, b, p);
+    const bool a_in = da >= 0.0, b_in = db >= 0.0;
+    if (!a_in && !b_in) return false;
+    if (a_in && b_in) continue;
+    const float* in = a_in ? a : b;
+    float* out = a_in ? b : a;
+    const double din = a_in ? da : db, dout = a_in ? db : da;
+    const double t = din / (din - dout);
+    for (int k = 0; k < stride; ++k) out[k] = float(in[k] + t * (double(out[k]) - in[k]));
+    switch (p) {
+      case 0: out[2] = -out[3]; break;
+      case 1: out[2] = out[3]; break;
+      case 2: out[3] = kMinW; break;
+      case 3: out[0] = gb.xlo * out[3]; break;
+      case 4: out[0] = gb.xhi * out[3]; break;
+      case 5: out[1] = gb.ylo * out[3]; break;
+      default: out[1] = gb.yhi * out[3]; break;
+    }
   }
-  float na[64], nb[64];
-  if (stride > 64) return false;
-  for (int k = 0; k < stride; ++k) {
-    na[k] = a[k] + t0 * (b[k] - a[k]);
-    nb[k] = a[k] + t1 * (b[k] - a[k]);
+  for (float* o : {a, b}) {
+    if (!(o[3] >= kMinW)) o[3] = kMinW;
+    o[0] = std::clamp(o[0], gb.xlo * o[3], gb.xhi * o[3]);
+    o[1] = std::clamp(o[1], gb.ylo * o[3], gb.yhi * o[3]);
+    o[2] = std::clamp(o[2], -o[3], o[3]);
   }
-  std::memcpy(a, na, sizeof(float) * stride);
-  std::memcpy(b, nb, sizeof(float) * stride);
   return true;
 }
 

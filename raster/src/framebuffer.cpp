@@ -63,8 +63,9 @@ void write_tile(const TileBuffers& tb, const RenderTarget& target, int x0, int y
       for (int px = 0; px < w; px += 4) {
         const int idx = tile_index(px, py);
         const int n = std::min(4, w - px), rows = std::min(2, h - py);
-        __m256 c[4];
-        for (int k = 0; k < 4; ++k) c[k] = _mm256_permutevar8x32_ps(_mm256_load_ps(tb.colourf[k] + idx), perm);
+        __m256 c[4] = {};
+        if (target.rgba32f)
+          for (int k = 0; k < 4; ++k) c[k] = _mm256_permutevar8x32_ps(_mm256_load_ps(tb.colourf[k] + idx), perm);
         const __m256 z = _mm256_permutevar8x32_ps(_mm256_load_ps(tb.depth + idx), perm);
         for (int row = 0; row < rows; ++row) {
           const size_t o = size_t(y0 + py + row) * target.width + x0 + px;

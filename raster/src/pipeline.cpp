@@ -1,7 +1,6 @@
 // Tile scheduling (see pipeline.h).
 #include "raster/pipeline.h"
 
-#include <cstring>
 #include <memory>
 #include <stdexcept>
 
@@ -126,18 +125,15 @@ void Frame::render_samples(Renderer& r, std::span<Frame* const> samples, const S
         if (!sums.add && out.depth) write_tile(sum, depthOut, x0, y0);
         continue;
       }
-      // the average, and its bytes as the scalar pack_rgba8 rounds them (v * 255, then
-      // + 0.5: two roundings, not an fma)
+      // the average, and its bytes (pack_rgba8: the same rounding as the scalar one)
       const vfloat vinv(inv);
       for (int i = 0; i < kPx; i += kLanes) {
-        vint packed(0);
+        vfloat v[4];
         for (int c = 0; c < 4; ++c) {
-          const vfloat v = vfloat::load_aligned(sum.colourf[c] + i) * vinv;
-          v.store_aligned(sum.colourf[c] + i);
-          const vfloat u = xsimd::min(xsimd::max(v, vfloat(0.f)), vfloat(1.f)) * vfloat(255.f);
-          packed = packed | (xsimd::batch_cast<int32_t>(u + vfloat(0.5f)) << (8 * c));
+          v[c] = vfloat::load_aligned(sum.colourf[c] + i) * vinv;
+          v[c].store_aligned(sum.colourf[c] + i);
         }
-        packed.store_aligned(reinterpret_cast<int32_t*>(sum.colour8 + i));
+        pack_rgba8(v[0], v[1], v[2], v[3]).store_aligned(reinterpret_cast<int32_t*>(sum.colour8 + i));
       }
       write_tile(sum, colourOut, x0, y0);
     }

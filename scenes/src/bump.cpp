@@ -58,7 +58,7 @@ class BumpScene final : public Scene {
     f.draw(r, shading::ParallaxProgram{u}, std::span(vertices_), std::span(indices_));
     if (helpers_) helper_layer_.draw(r, f, vp, line_aa_);
   }
-  
+
  private:
   bool helpers_;
   bool line_aa_;

@@ -161,8 +161,10 @@ class EnvScene final : public Scene {
         shading::EnvFeedbackProgram fb;
         fb.env = env;
         fb.out = &feedback_;
+        raster::FrameOptions fbOptions = settings_.frame;
+        fbOptions.float_colour = false;  // it writes no colour
         feedbackFrame_.begin(raster::RenderTarget{target.width, target.height, nullptr, nullptr, nullptr},
-                             clear_values(), settings_.frame);
+                             clear_values(), fbOptions);
         feedbackFrame_.draw(r, fb, std::span(sphere_.vertices), std::span(sphere_.indices));
         feedbackFrame_.render(r);
         if (skips_.faces) faceMask = feedback_.faces.load();

@@ -19,6 +19,11 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
   RenderSettings rs;
   rs.frame.reference = q.reference;
   rs.frame.shading = q.shading;
+  // the scene's settings back to the defaults however this returns
+  struct Reset {
+    Scene& s;
+    ~Reset() { s.set_render_settings({}); }
+  } reset{scene};
   if (q.spp == 1) {
     scene.set_render_settings(rs);
     scene.render(r, out.target(), t);
@@ -29,7 +34,8 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
   // tile: a tile's samples are summed in cache (raster::Frame::render_samples); more
   // than kBatch carry their sums in a full-size float buffer between batches. Both
   // kept across calls (frames reuse their draw records; a fresh 33 MB buffer costs
-  // page faults). kBatch bounds the memory of the recorded frames.
+  // page faults), so calls on one thread must not nest (e.g. from q.progress).
+  // kBatch bounds the memory of the recorded frames.
   constexpr int kBatch = 16;
   static thread_local std::vector<std::unique_ptr<raster::Frame>> frames;
   static thread_local std::vector<float> sums;
@@ -64,7 +70,6 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
       if (q.progress) q.progress(k + 1, q.spp);
     }
   }
-  scene.set_render_settings({});
 }
 
 }  // namespace scenes

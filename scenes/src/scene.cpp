@@ -31,7 +31,7 @@ void Scene::render(raster::Renderer& r, const raster::RenderTarget& target, doub
 
 void Scene::record(raster::Renderer& r, raster::Frame& f, const raster::RenderTarget& target, double t) {
   draw_frame(r, f, target, t);
-  last_ = &f;
+  counters_ = f.counters();  // final once the draws are recorded
 }
 
 glm::mat4 Scene::jittered(const glm::mat4& proj, const raster::RenderTarget& target) const {

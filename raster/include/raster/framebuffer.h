@@ -7,6 +7,7 @@
 // written out only when the target asks for it.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 
@@ -33,10 +34,12 @@ struct ClearValues {
   float depth = 1.f;
 };
 
-/// byte = floor(clamp(v, 0, 1) * 255 + 0.5) in float, NaN -> 0 (SCENES.md).
+/// byte = floor(clamp(v, 0, 1) * 255 + 0.5) in float, NaN -> 0 (SCENES.md); the
+/// product and sum fused (one rounding), as in the vector version, whatever the
+/// compiler's contraction setting.
 inline uint8_t to_unorm8(float v) {
   const float c = v > 0.f ? (v < 1.f ? v : 1.f) : 0.f;  // NaN fails v > 0 -> 0
-  return static_cast<uint8_t>(static_cast<int>(c * 255.f + 0.5f));
+  return static_cast<uint8_t>(static_cast<int>(std::fma(c, 255.f, 0.5f)));
 }
 inline uint32_t pack_rgba8(const float c[4]) {
   return uint32_t(to_unorm8(c[0])) | uint32_t(to_unorm8(c[1])) << 8 | uint32_t(to_unorm8(c[2])) << 16 |
@@ -62,7 +65,7 @@ static_assert(kLanes == 8, "tile_index assumes 8-lane packets (4x2 pixels)");
 struct alignas(64) TileBuffers {
   uint32_t colour8[kTileSize * kTileSize];
   float depth[kTileSize * kTileSize];
-  float colourf[4][kTileSize * kTileSize];  // used only for float targets
+  float colourf[4][kTileSize * kTileSize];  // used only for float colours (rgba32f or FrameOptions::float_colour)
   int32_t vis[kTileSize * kTileSize];        // deferred: visible triangle id, -1 none
 
   void clear(const ClearValues& cv, bool float_colour) {

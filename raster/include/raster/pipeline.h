@@ -419,10 +419,11 @@ class Frame {
   /// Renders frames recorded on the same target as the samples of one image (the
   /// supersampling of scenes::render_quality): tile by tile, each sample's tile is
   /// rendered in turn and the float colours summed in cache in sample order, then
-  /// the tile is written once into the first frame's target: rgba32f = sum / n,
+  /// the tile is written once into the first frame's target: rgba32f = sum / count,
   /// rgba8 from it, depth the first sample's. The frames must shade float colours
   /// (float_colour()); their other targets are not written. Throws
-  /// std::invalid_argument when the frames' sizes differ or one shades 8-bit colours.
+  /// std::invalid_argument when the frames' sizes differ, one shades 8-bit colours,
+  /// or sums carried across calls have no SampleSums::rgba.
   static void render_samples(Renderer& r, std::span<Frame* const> samples, const SampleSums& sums = {});
 
   /// Renders one tile (index tile) of this frame with the given buffers.

@@ -28,7 +28,7 @@ struct QualitySettings {
 bool valid_spp(int n);
 
 /// Renders the scene at time t into out with the given quality: with spp > 1 the
-/// samples are recorded as spp frames and averaged tile by tile in cache
+/// samples are recorded as frames (up to 16 at a time) and averaged tile by tile in cache
 /// (raster::Frame::render_samples); out's float planes, if any, receive the average.
 /// Throws std::invalid_argument for an invalid spp.
 void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t, const QualitySettings& q);

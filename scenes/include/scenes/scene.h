@@ -41,7 +41,7 @@ struct SceneOptions {
 struct RenderSettings {
   float jitter_x = 0.f, jitter_y = 0.f;  ///< sample offset from the pixel centre, in pixels
   /// Set by the supersampling driver for every sample of a frame after the first:
-  /// only the jitter changed since the last render() (same t, same target), so work
+  /// only the jitter changed since the last record() (same t, same target), so work
   /// that does not depend on the main view (the env cube pass) may be reused.
   bool same_frame = false;
   raster::FrameOptions frame;            ///< reference shading, derivative scale
@@ -60,7 +60,7 @@ class Scene {
   /// first (the env cube pass) is done here.
   void record(raster::Renderer& r, raster::Frame& f, const raster::RenderTarget& target, double t);
   /// Counters of the last frame recorded (main view).
-  raster::FrameCounters counters() const { return last_ ? last_->counters() : raster::FrameCounters{}; }
+  raster::FrameCounters counters() const { return counters_; }
 
   /// Settings for the following frames (sample offset, reference shading).
   void set_render_settings(const RenderSettings& s) { settings_ = s; }
@@ -75,7 +75,7 @@ class Scene {
 
  private:
   raster::Frame frame_;
-  const raster::Frame* last_ = nullptr;
+  raster::FrameCounters counters_;  ///< of the last record()
 };
 
 /// The scene names, default first.
