@@ -4,7 +4,6 @@
 #include <memory>
 #include <stdexcept>
 
-#include <tbb/enumerable_thread_specific.h>
 
 namespace raster {
 
@@ -52,10 +51,12 @@ void Frame::render_frames(Renderer& r, std::span<Frame* const> frames) {
     std::unique_ptr<TileBuffers> tb = std::make_unique<TileBuffers>();
     DeferredTile ds;
   };
-  static tbb::enumerable_thread_specific<Scratch> buffers;
   static const char token = 0;
   auto body = [&](const tbb::blocked_range<int>& rg) {
-    Scratch& sc = buffers.local();
+    // per worker thread, in C++ thread-local storage: LeakSanitizer sees the buffers
+    // through it (tbb::enumerable_thread_specific keeps its elements where it does
+    // not look, and the fuzzer's leak checks reported them)
+    static thread_local Scratch sc;
     for (int i = rg.begin(); i < rg.end(); ++i) {
       const size_t f = std::upper_bound(first.begin(), first.end(), i) - first.begin() - 1;
       frames[f]->render_tile(i - first[f], *sc.tb, sc.ds);
@@ -85,7 +86,6 @@ void Frame::render_samples(Renderer& r, std::span<Frame* const> samples, const S
     std::unique_ptr<TileBuffers> sum = std::make_unique<TileBuffers>();  // colourf: the sum; depth
     DeferredTile ds;
   };
-  static tbb::enumerable_thread_specific<Scratch> buffers;
   static const char token = 0;
   constexpr int kPx = kTileSize * kTileSize;
   const float inv = 1.f / float(sums.count > 0 ? sums.count : int(samples.size()));
@@ -93,7 +93,10 @@ void Frame::render_samples(Renderer& r, std::span<Frame* const> samples, const S
   RenderTarget colourOut = out, depthOut{out.width, out.height, nullptr, nullptr, out.depth};
   if (sums.add) colourOut.depth = nullptr;
   auto body = [&](const tbb::blocked_range<int>& rg) {
-    Scratch& sc = buffers.local();
+    // per worker thread, in C++ thread-local storage: LeakSanitizer sees the buffers
+    // through it (tbb::enumerable_thread_specific keeps its elements where it does
+    // not look, and the fuzzer's leak checks reported them)
+    static thread_local Scratch sc;
     TileBuffers &tb = *sc.tb, &sum = *sc.sum;
     for (int tile = rg.begin(); tile < rg.end(); ++tile) {
       const int x0 = tile % f0.tiles_x_ * kTileSize, y0 = tile / f0.tiles_x_ * kTileSize;
