@@ -424,6 +424,28 @@ TEST(RasterStress, LineToAVertexNearWZeroStaysFinite) {
   }
 }
 
+// A line whose ends have 1/w of 1e5 and 1e-3 (w = 1e-5, just past the near
+// limit, and w = 785): its last step has line parameter 1, where 1/w interpolated
+// as a + s (b - a) cancelled to 0 and the varyings became inf (found by the fuzzer).
+TEST(RasterStress, LineFromNearWToFarWKeepsPositiveInterpolatedW) {
+  const int W = 64, H = 16;
+  const auto at = [&](float x, float y, float w) {  // window (x, y) at clip w
+    return ClipProgram::Vertex{(2.f * x / W - 1.f) * w, (1.f - 2.f * y / H) * w, 0.f, w, -2.f, 0.5f, 1.f};
+  };
+  for (bool smooth : {false, true}) {
+    std::vector<ClipProgram::Vertex> v{at(8232.5f, 8.5f, 1.f / 102757.f), at(40.5f, 8.5f, 1.f / 0.00127378f)};
+    Target t(W, H);
+    Frame f;
+    f.begin(t.rt(), ClearValues{});
+    DrawState st = no_cull_no_depth();
+    st.smooth_lines = smooth;
+    const std::vector<uint32_t> idx{0, 1};
+    f.draw_lines(renderer(), ClipProgram{}, std::span(v), std::span(idx), st);
+    f.render(renderer());
+    ASSERT_TRUE(t.Sane()) << "smooth " << smooth;
+  }
+}
+
 // All three vertices at w = 0 (or w = -0): no point of the triangle is finite.
 TEST(RasterStress, TriangleAllAtWZeroDrawsNothing) {
   const int W = 32, H = 32;

@@ -416,7 +416,9 @@ void raster_line(const P& prog, const LineSetup<N>& l, const TileContext& tc) {
   // the sample's footprint in pixels (1 / n at n x n spp; 1 for anything not in (0, 1])
   const float fw = tc.derivative_scale > 0.f && tc.derivative_scale <= 1.f ? tc.derivative_scale : 1.f;
   const auto shade = [&](float s, float rgba[4]) {
-    const float q = l.wa + s * (l.wb - l.wa);
+    // 1/w as (1 - s) a + s b, not a + s (b - a): positive between two positive 1/w
+    // (a + s (b - a) cancelled to 0 at s = 1 for 1/w of 1e5 and 1e-3)
+    const float q = (1.f - s) * l.wa + s * l.wb;
     float v[N > 0 ? N : 1];
     for (int k = 0; k < N; ++k) v[k] = (l.va[k] + s * (l.vb[k] - l.va[k])) / q;
     if constexpr (kRef && HasDoubleInstance<P>) {
@@ -453,7 +455,7 @@ void raster_line(const P& prog, const LineSetup<N>& l, const TileContext& tc) {
     if (kWrite && depth) tb.depth[idx] = z;
   };
   for (int i = i0; i <= i1; ++i) {
-    const float s = (float(i) + 0.5f - a0) / len;  // line parameter
+    const float s = std::clamp((float(i) + 0.5f - a0) / len, 0.f, 1.f);  // line parameter
     const float minor = xmajor ? l.ya + s * dy : l.xa + s * dx;
     const int j = xmajor ? static_cast<int>(std::floor(minor)) : static_cast<int>(std::ceil(minor)) - 1;
     const float z = l.za + s * (l.zb - l.za);
