@@ -153,6 +153,17 @@ void render_into(Target& t, const P& prog, const std::vector<typename P::Vertex>
   if (counters) *counters = f.counters();
 }
 
+// Segment v[0]-v[1] drawn into t (aliased or smooth), no culling or depth test.
+void render_line_into(Target& t, const std::vector<ClipProgram::Vertex>& v, bool smooth) {
+  Frame f;
+  f.begin(t.rt(), ClearValues{});
+  DrawState st = no_cull_no_depth();
+  st.smooth_lines = smooth;
+  const std::vector<uint32_t> idx{0, 1};
+  f.draw_lines(renderer(), ClipProgram{}, std::span(v), std::span(idx), st);
+  f.render(renderer());
+}
+
 // Reference point-in-triangle test in double: +1 when (x, y) is inside by more
 // than `margin` (distance to every edge line), -1 when outside by more than
 // margin, 0 in between (left to the fill rule and to snapping).
@@ -412,14 +423,7 @@ TEST(RasterStress, LineToAVertexNearWZeroStaysFinite) {
     std::vector<ClipProgram::Vertex> v{{0.f, 0.f, 0.f, 5.4e16f, 0.25f, 0.5f, 1.f},
                                        {0.f, 0.f, 0.f, 1e-39f, -0.25f, 0.5f, 1.f}};
     Target t(W, H);
-    Frame f;
-    ClearValues cv;
-    f.begin(t.rt(), cv);
-    DrawState st = no_cull_no_depth();
-    st.smooth_lines = smooth;
-    const std::vector<uint32_t> idx{0, 1};
-    f.draw_lines(renderer(), ClipProgram{}, std::span(v), std::span(idx), st);
-    f.render(renderer());
+    render_line_into(t, v, smooth);
     ASSERT_TRUE(t.Sane()) << "smooth " << smooth;
   }
 }
@@ -435,13 +439,7 @@ TEST(RasterStress, LineFromNearWToFarWKeepsPositiveInterpolatedW) {
   for (bool smooth : {false, true}) {
     std::vector<ClipProgram::Vertex> v{at(8232.5f, 8.5f, 1.f / 102757.f), at(40.5f, 8.5f, 1.f / 0.00127378f)};
     Target t(W, H);
-    Frame f;
-    f.begin(t.rt(), ClearValues{});
-    DrawState st = no_cull_no_depth();
-    st.smooth_lines = smooth;
-    const std::vector<uint32_t> idx{0, 1};
-    f.draw_lines(renderer(), ClipProgram{}, std::span(v), std::span(idx), st);
-    f.render(renderer());
+    render_line_into(t, v, smooth);
     ASSERT_TRUE(t.Sane()) << "smooth " << smooth;
   }
 }

@@ -18,6 +18,33 @@ double ddist(const GuardBand& gb, const float* v, int p) {
     default: return double(gb.yhi) * w - y;
   }
 }
+
+/// o = the point of segment (in, outv) on plane p (distances din >= 0 > dout),
+/// interpolated in double, then put exactly on the plane: with huge end points the
+/// interpolated coordinate can be off by far more than the guard band. o may be outv.
+void cut(const float* in, const float* outv, double din, double dout, int stride, int p, const GuardBand& gb,
+         float* o) {
+  const double t = din / (din - dout);
+  for (int k = 0; k < stride; ++k) o[k] = float(in[k] + t * (double(outv[k]) - in[k]));
+  switch (p) {
+    case 0: o[2] = -o[3]; break;
+    case 1: o[2] = o[3]; break;
+    case 2: o[3] = kMinW; break;
+    case 3: o[0] = gb.xlo * o[3]; break;
+    case 4: o[0] = gb.xhi * o[3]; break;
+    case 5: o[1] = gb.ylo * o[3]; break;
+    default: o[1] = gb.yhi * o[3]; break;
+  }
+}
+
+/// Clamps a clipped vertex into the clip volume: rounding must never leave it
+/// (fixed-point range, 1/w).
+void clamp_into_volume(float* o, const GuardBand& gb) {
+  if (!(o[3] >= kMinW)) o[3] = kMinW;
+  o[0] = std::clamp(o[0], gb.xlo * o[3], gb.xhi * o[3]);
+  o[1] = std::clamp(o[1], gb.ylo * o[3], gb.yhi * o[3]);
+  o[2] = std::clamp(o[2], -o[3], o[3]);
+}
 }  // namespace
 
 int clip_polygon(const float* a, const float* b, const float* c, int stride, uint32_t planes,
@@ -51,22 +78,7 @@ int clip_polygon(const float* a, const float* b, const float* c, int stride, uin
         // one, so a shared edge is cut at the same point in both triangles.
         const float* in = u_in ? u : v;
         const float* outv = u_in ? v : u;
-        const double din = u_in ? du : dv;
-        const double dout = u_in ? dv : du;
-        const double t = din / (din - dout);
-        float* o = dst + m * stride;
-        for (int k = 0; k < stride; ++k) o[k] = float(in[k] + t * (double(outv[k]) - in[k]));
-        // Put the new vertex exactly on the plane: with huge end points the
-        // interpolated coordinate can be off by far more than the guard band.
-        switch (p) {
-          case 0: o[2] = -o[3]; break;
-          case 1: o[2] = o[3]; break;
-          case 2: o[3] = kMinW; break;
-          case 3: o[0] = gb.xlo * o[3]; break;
-          case 4: o[0] = gb.xhi * o[3]; break;
-          case 5: o[1] = gb.ylo * o[3]; break;
-          default: o[1] = gb.yhi * o[3]; break;
-        }
+        cut(in, outv, u_in ? du : dv, u_in ? dv : du, stride, p, gb, dst + m * stride);
         ++m;
       }
     }
@@ -75,13 +87,7 @@ int clip_polygon(const float* a, const float* b, const float* c, int stride, uin
   }
   if (n < 3) return 0;
   // Clamp into the clip volume: rounding must never leave it (fixed-point range).
-  for (int i = 0; i < n; ++i) {
-    float* o = src + i * stride;
-    if (!(o[3] >= kMinW)) o[3] = kMinW;
-    o[0] = std::clamp(o[0], gb.xlo * o[3], gb.xhi * o[3]);
-    o[1] = std::clamp(o[1], gb.ylo * o[3], gb.yhi * o[3]);
-    o[2] = std::clamp(o[2], -o[3], o[3]);
-  }
+  for (int i = 0; i < n; ++i) clamp_into_volume(src + i * stride, gb);
   std::memcpy(out, src, sizeof(float) * stride * n);
   return n;
 }
@@ -99,25 +105,10 @@ bool clip_segment(float* a, float* b, int stride, uint32_t planes, const GuardBa
     if (a_in && b_in) continue;
     const float* in = a_in ? a : b;
     float* out = a_in ? b : a;
-    const double din = a_in ? da : db, dout = a_in ? db : da;
-    const double t = din / (din - dout);
-    for (int k = 0; k < stride; ++k) out[k] = float(in[k] + t * (double(out[k]) - in[k]));
-    switch (p) {
-      case 0: out[2] = -out[3]; break;
-      case 1: out[2] = out[3]; break;
-      case 2: out[3] = kMinW; break;
-      case 3: out[0] = gb.xlo * out[3]; break;
-      case 4: out[0] = gb.xhi * out[3]; break;
-      case 5: out[1] = gb.ylo * out[3]; break;
-      default: out[1] = gb.yhi * out[3]; break;
-    }
+    cut(in, out, a_in ? da : db, a_in ? db : da, stride, p, gb, out);
   }
-  for (float* o : {a, b}) {
-    if (!(o[3] >= kMinW)) o[3] = kMinW;
-    o[0] = std::clamp(o[0], gb.xlo * o[3], gb.xhi * o[3]);
-    o[1] = std::clamp(o[1], gb.ylo * o[3], gb.yhi * o[3]);
-    o[2] = std::clamp(o[2], -o[3], o[3]);
-  }
+  clamp_into_volume(a, gb);
+  clamp_into_volume(b, gb);
   return true;
 }
 
