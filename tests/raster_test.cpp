@@ -615,3 +615,208 @@ TEST(Raster, ColourConversionRoundsHalfUpAndClamps) {
 }
 
 }  // namespace
+
+namespace offsets {
+
+using raster::FrameOptions;
+
+// Flat-coloured triangles (large and small, over several tiles, overlapping at
+// different depths) and an aliased and a smooth line, moved by (dx, dy) pixels; all
+// coordinates multiples of 1/256 pixel in a 256 x 128 image, so that clip space and
+// back are exact.
+struct Scene {
+  std::vector<ClipColour::Vertex> tris, lines;
+  std::vector<uint32_t> ti, li;
+  Scene(float dx, float dy) {
+    const int W = 256, H = 128;
+    const auto tri = [&](float x0, float y0, float x1, float y1, float x2, float y2, float z, float r, float g) {
+      const uint32_t b = uint32_t(tris.size());
+      for (auto [x, y] : {std::pair{x0, y0}, std::pair{x1, y1}, std::pair{x2, y2}})
+        tris.push_back(px(x + dx, y + dy, W, H, z, r, g, 0.5f));
+      ti.insert(ti.end(), {b, b + 1, b + 2});
+    };
+    tri(10.25f, 5.5f, 200.75f, 30.125f, 40.5f, 120.25f, 0.5f, 1.f, 0.f);
+    tri(100.f, 10.f, 250.5f, 100.75f, 90.25f, 110.5f, 0.25f, 0.f, 1.f);
+    // straight edges 3/4 into a pixel on the last column / row of a tile: moved
+    // samples find pixels (in the tile before) that no pixel centre does
+    tri(63.75f, 10.f, 63.75f, 50.f, 90.f, 30.f, -0.75f, 0.75f, 0.75f);
+    tri(150.f, 63.75f, 190.f, 63.75f, 170.f, 90.f, -0.75f, 0.75f, 0.25f);
+    for (int k = 0; k < 40; ++k) {  // small ones
+      const float x = 20.f + 5.25f * float(k), y = 60.f + float(k % 7) * 3.5f;
+      tri(x, y, x + 4.5f, y + 1.25f, x + 1.75f, y + 3.75f, -0.25f, 0.25f * float(k % 4), 0.5f);
+    }
+    for (auto [x, y] : {std::pair{3.5f, 90.3f}, std::pair{250.2f, 70.6f}, std::pair{30.1f, 2.2f}, std::pair{60.7f, 126.9f}})
+      lines.push_back(px(x + dx, y + dy, W, H, -0.5f, 0.f, 0.f, 1.f));
+    li = {0, 1, 2, 3};
+  }
+  void draw(Renderer& r, Frame& f) const {
+    DrawState st;
+    st.cull = CullMode::kNone;
+    f.draw(r, ClipColour{}, std::span(tris), std::span(ti), st);
+    f.draw_lines(r, LineColour{}, std::span(lines), std::span(li).subspan(0, 2), st);
+    st.smooth_lines = true;
+    f.draw_lines(r, LineColour{}, std::span(lines), std::span(li).subspan(2, 2), st);
+  }
+};
+
+struct Planes {
+  std::vector<uint32_t> rgba8;
+  std::vector<float> rgbaf, depth;
+  explicit Planes(int n, uint32_t fill8 = 0, float fillf = 0.f)
+      : rgba8(size_t(n), fill8), rgbaf(size_t(n) * 4, fillf), depth(size_t(n), fillf) {}
+  RenderTarget target(int W, int H) { return {W, H, rgba8.data(), rgbaf.data(), depth.data()}; }
+};
+
+constexpr int W = 256, H = 128;
+const ClearValues kClear = [] {
+  ClearValues cv;
+  cv.colour[0] = 0.125f, cv.colour[3] = 0.f;
+  return cv;
+}();
+
+Planes render_plain(Renderer& r, const Scene& s, FrameOptions fo) {
+  Planes p(W * H);
+  Frame f;
+  f.begin(p.target(W, H), kClear, fo);
+  s.draw(r, f);
+  f.render(r);
+  return p;
+}
+
+}  // namespace offsets
+
+// Frame::render_offsets at the pixel centre is the frame itself (colours, float
+// colours, depth), and conservative boxes (FrameOptions::sample_offsets) do not
+// change the image; forward and deferred shading alike.
+TEST(Raster, RenderOffsetsAtThePixelCentreIsTheFrame) {
+  using namespace offsets;
+  Renderer r(2);
+  const Scene s(0.f, 0.f);
+  for (auto shading : {FrameOptions::Shading::kForward, FrameOptions::Shading::kDeferred}) {
+    FrameOptions fo;
+    fo.shading = shading;
+    const Planes plain = render_plain(r, s, fo);
+    fo.sample_offsets = true;
+    const Planes conservative = render_plain(r, s, fo);
+    EXPECT_EQ(conservative.rgba8, plain.rgba8);
+    EXPECT_EQ(conservative.rgbaf, plain.rgbaf);
+    EXPECT_EQ(conservative.depth, plain.depth);
+    Planes p(W * H, 0xDEADBEEFu, -7.f);
+    Frame f;
+    f.begin(p.target(W, H), kClear, fo);
+    s.draw(r, f);
+    const std::array<int32_t, 2> centre[1] = {{0, 0}};
+    f.render_offsets(r, centre, 1.f);
+    EXPECT_EQ(p.rgba8, plain.rgba8);
+    EXPECT_EQ(p.rgbaf, plain.rgbaf);
+    EXPECT_EQ(p.depth, plain.depth);
+  }
+}
+
+// A sample moved by (ox, oy) sub-pixel steps sees what the pixel centre sees of the
+// scene moved by (-ox, -oy): coverage, the line pixels and depth exactly, triangles
+// that only the moved samples reach included (the conservative boxes and bins).
+TEST(Raster, SampleOffsetsSeeTheSceneMovedTheOtherWay) {
+  using namespace offsets;
+  Renderer r(2);
+  const Scene s(0.f, 0.f);
+  for (auto shading : {FrameOptions::Shading::kForward, FrameOptions::Shading::kDeferred})
+    for (const auto o : {std::array<int32_t, 2>{64, -32}, std::array<int32_t, 2>{-128, 127}, std::array<int32_t, 2>{101, 3}}) {
+      FrameOptions fo;
+      fo.shading = shading;
+      const Planes moved = render_plain(r, Scene(-float(o[0]) / 256.f, -float(o[1]) / 256.f), fo);
+      fo.sample_offsets = true;
+      Planes p(W * H);
+      Frame f;
+      f.begin(p.target(W, H), kClear, fo);
+      s.draw(r, f);
+      const std::array<int32_t, 2> one[1] = {o};
+      f.render_offsets(r, one, 1.f);
+      int differ = 0, covered = 0;
+      for (int i = 0; i < W * H; ++i) {
+        differ += p.rgba8[size_t(i)] != moved.rgba8[size_t(i)] || p.depth[size_t(i)] != moved.depth[size_t(i)];
+        covered += (moved.rgba8[size_t(i)] >> 24) != 0;
+      }
+      EXPECT_EQ(differ, 0) << o[0] << " " << o[1];
+      EXPECT_GT(covered, W * H / 4);
+    }
+}
+
+// SampleSums::refine: only the listed pixels are sampled and written (colour planes;
+// depth stays), with the values a full render_offsets gives them; tiles without one
+// are not touched.
+TEST(Raster, RefinedSamplesWriteOnlyTheirPixels) {
+  using namespace offsets;
+  Renderer r(2);
+  const Scene s(0.f, 0.f);
+  const std::vector<std::array<int32_t, 2>> four = {{-64, -64}, {64, -64}, {-64, 64}, {64, 64}};
+  std::vector<uint8_t> refine(size_t(W) * H, 0);
+  for (int x = 0; x < 120; ++x) refine[size_t(x / 2 + 3) * W + x] = 1;  // a slope across tiles
+  refine[size_t(100) * W + 200] = 1;                                  // one pixel alone in its tile
+  refine[size_t(H - 1) * W + W - 1] = 1;                              // the last one
+  for (auto shading : {FrameOptions::Shading::kForward, FrameOptions::Shading::kDeferred}) {
+    FrameOptions fo;
+    fo.shading = shading;
+    fo.sample_offsets = true;
+    Planes full(W * H), part(W * H, 0xDEADBEEFu, -7.f);
+    for (Planes* p : {&full, &part}) {
+      Frame f;
+      f.begin(p->target(W, H), kClear, fo);
+      s.draw(r, f);
+      raster::SampleSums sums;
+      sums.refine = p == &part ? refine.data() : nullptr;
+      f.render_offsets(r, four, 0.5f, sums);
+    }
+    int written = 0;
+    for (size_t i = 0; i < size_t(W) * H; ++i) {
+      if (refine[i]) {
+        ASSERT_EQ(part.rgba8[i], full.rgba8[i]) << i;
+        for (int c = 0; c < 4; ++c) ASSERT_EQ(part.rgbaf[4 * i + c], full.rgbaf[4 * i + c]) << i;
+        ++written;
+      } else {
+        ASSERT_EQ(part.rgba8[i], 0xDEADBEEFu) << i;
+        for (int c = 0; c < 4; ++c) ASSERT_EQ(part.rgbaf[4 * i + c], -7.f) << i;
+      }
+      ASSERT_EQ(part.depth[i], -7.f) << i;
+    }
+    EXPECT_EQ(written, 122);
+  }
+}
+
+TEST(Raster, RenderOffsetsRejectsBadInput) {
+  using namespace offsets;
+  Renderer r(1);
+  Planes p(W * H);
+  Frame f;
+  f.begin(p.target(W, H), kClear);  // no sample offsets
+  const std::array<int32_t, 2> centre[1] = {{0, 0}};
+  EXPECT_THROW(f.render_offsets(r, centre, 1.f), std::invalid_argument);
+  FrameOptions fo;
+  fo.sample_offsets = true;
+  f.begin(p.target(W, H), kClear, fo);
+  for (const auto o : {std::array<int32_t, 2>{128, 0}, std::array<int32_t, 2>{0, -129}}) {
+    const std::array<int32_t, 2> bad[1] = {o};
+    EXPECT_THROW(f.render_offsets(r, bad, 1.f), std::invalid_argument);
+  }
+}
+
+// RefineTile: pixels in packet order, and the 4x4 block rows that let the
+// rasterizer skip whole primitives.
+TEST(Raster, RefineTileListsPacketsAndBlocks) {
+  const int W = 100, H = 70;  // the tile at (64, 64) is 36 x 6
+  std::vector<uint8_t> img(size_t(W) * H, 0);
+  img[size_t(65) * W + 70] = 1;  // tile-relative (6, 1)
+  img[size_t(69) * W + 99] = 1;  // (35, 5), the tile's last pixel
+  auto t = std::make_unique<raster::RefineTile>();
+  ASSERT_TRUE(t->build(img.data(), W, H, 64, 64));
+  EXPECT_EQ(t->npackets, 2);
+  EXPECT_EQ(t->pixel[raster::tile_index(6, 1)], 0xFF);
+  EXPECT_EQ(t->pixel[raster::tile_index(35, 5)], 0xFF);
+  EXPECT_EQ(t->pixel[raster::tile_index(7, 1)], 0);
+  EXPECT_TRUE(t->any(4, 0, 7, 3));
+  EXPECT_TRUE(t->any(0, 0, 63, 63));
+  EXPECT_FALSE(t->any(8, 0, 31, 63));
+  EXPECT_FALSE(t->any(0, 8, 63, 63));
+  EXPECT_TRUE(t->any(32, 4, 35, 7));
+  EXPECT_FALSE(t->build(img.data(), W, H, 0, 0));
+}

@@ -3,6 +3,8 @@
 // the real scenes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <utility>
 #include <vector>
@@ -147,6 +149,80 @@ TEST(Quality, ShadingModesGiveTheSameImage) {
     EXPECT_EQ(x.rgba8, render(name, 200, 120, 1.5, d).rgba8) << name;
     EXPECT_EQ(x.rgba8, render(name, 200, 120, 1.5, a).rgba8) << name;
   }
+}
+
+// refine_mask against the formula written out: |a + b - 2c| > threshold in R, G or B
+// along the row, column or a diagonal, edge pixels repeated; widths that exercise
+// the vector body, its tail and the scalar path, a row stride wider than the image.
+TEST(Quality, RefineMaskIsTheSecondDifferenceTest) {
+  uint32_t seed = 12345u;
+  const auto rnd = [&] { return seed = seed * 1664525u + 1013904223u; };
+  for (const int w : {1, 2, 5, 6, 7, 13, 64, 67}) {
+    const int h = 9, stride = w + 3;
+    std::vector<uint32_t> img(size_t(stride) * h);
+    for (auto& p : img) {
+      // mostly smooth ramps with some jumps, alpha random (it must not count)
+      const uint32_t v = rnd();
+      p = (v & 0xFF000000u) | ((v >> 4 & 7u) * 0x010101u);
+      if ((v & 15u) == 0) p ^= 0x00C00000u;
+    }
+    for (const int t : {0, 4, 100, 510}) {
+      std::vector<uint8_t> got(size_t(w) * h, 7);
+      scenes::refine_mask(img.data(), w, h, stride, t, got.data());
+      const auto at = [&](int x, int y, int c) {
+        x = std::clamp(x, 0, w - 1), y = std::clamp(y, 0, h - 1);
+        return int(img[size_t(y) * stride + x] >> (8 * c) & 0xFFu);
+      };
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+          int m = 0;
+          for (int c = 0; c < 3; ++c)
+            for (const auto& d : {std::array<int, 2>{1, 0}, std::array<int, 2>{0, 1}, std::array<int, 2>{1, 1},
+                                  std::array<int, 2>{1, -1}})
+              m = std::max(m, std::abs(at(x - d[0], y - d[1], c) + at(x + d[0], y + d[1], c) - 2 * at(x, y, c)));
+          ASSERT_EQ(int(got[size_t(y) * w + x]), m > t ? 1 : 0) << "w " << w << " t " << t << " at " << x << "," << y;
+        }
+    }
+  }
+  // a linear ramp needs no samples, a step does
+  std::vector<uint32_t> ramp(16 * 4), step(16 * 4);
+  for (int i = 0; i < 64; ++i) ramp[size_t(i)] = uint32_t(i % 16 * 10) * 0x010101u, step[size_t(i)] = i % 16 < 8 ? 0 : 0xFFFFFFu;
+  std::vector<uint8_t> m(64);
+  scenes::refine_mask(ramp.data(), 16, 4, 16, 0, m.data());
+  for (int i = 0; i < 64; ++i) EXPECT_EQ(m[size_t(i)], (i % 16 == 0 || i % 16 == 15) ? 1 : 0) << i;  // ends bend
+  scenes::refine_mask(step.data(), 16, 4, 16, 4, m.data());
+  for (int i = 0; i < 64; ++i) EXPECT_EQ(m[size_t(i)], (i % 16 == 7 || i % 16 == 8) ? 1 : 0) << i;
+}
+
+// QualitySettings::adaptive: the pixels refine_mask leaves out keep the 1-sample
+// image byte for byte, and the image is much nearer the converged reference than
+// the seed's (env: lines, silhouettes and reflections refined).
+TEST(Quality, AdaptiveSamplingRefinesOnlyWhereTheImageBends) {
+  const int w = 240, h = 135;
+  scenes::QualitySettings ref;
+  ref.reference = true;
+  ref.spp = 64;
+  const auto truth = rgb(render("env", w, h, 1.0, ref));
+  const auto seed = render("env", w, h, 1.0, {});
+  scenes::QualitySettings q;
+  q.spp = 16;
+  q.adaptive = true;
+  const auto adaptive = render("env", w, h, 1.0, q);
+  std::vector<uint8_t> mask(size_t(w) * h);
+  scenes::refine_mask(seed.rgba8.data(), w, h, w, q.adaptive_threshold, mask.data());
+  int refined = 0;
+  for (size_t i = 0; i < mask.size(); ++i) {
+    if (!mask[i]) ASSERT_EQ(adaptive.rgba8[i], seed.rgba8[i]) << i;
+    refined += mask[i];
+  }
+  EXPECT_GT(refined, int(mask.size()) / 10);  // small: much of it bends
+  EXPECT_LT(refined, int(mask.size()) * 3 / 4);
+  const auto dSeed = scenes::compare_images(rgb(seed).data(), truth.data(), w, h);
+  const auto dAdaptive = scenes::compare_images(rgb(adaptive).data(), truth.data(), w, h);
+  EXPECT_LT(dAdaptive.rms, 0.4 * dSeed.rms) << dAdaptive.rms << " vs " << dSeed.rms;
+  // at 1 sample per pixel there is nothing to refine with: the seed image
+  q.spp = 1;
+  EXPECT_EQ(render("env", w, h, 1.0, q).rgba8, seed.rgba8);
 }
 
 }  // namespace

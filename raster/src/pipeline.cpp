@@ -7,9 +7,12 @@
 
 namespace raster {
 
-bool Frame::shade_tile(int tile, TileBuffers& tb, DeferredTile& ds) const {
+bool Frame::shade_tile(int tile, TileBuffers& tb, DeferredTile& ds, const TileSample& s) const {
   const int tx = tile % tiles_x_, ty = tile / tiles_x_;
-  TileContext tc{&tb, tx * kTileSize, ty * kTileSize, 0, 0, options_.derivative_scale, &ds};
+  TileContext tc{&tb, tx * kTileSize, ty * kTileSize, 0, 0, options_.derivative_scale, &ds, s.refine, s.x, s.y,
+                 s.float_colour};
+  const bool fc = float_colour() || s.float_colour;
+  if (s.derivative_scale > 0.f) tc.derivative_scale = s.derivative_scale;
   tc.x1 = std::min(target_.width, tc.x0 + kTileSize) - 1;
   tc.y1 = std::min(target_.height, tc.y0 + kTileSize) - 1;
   // A tile no primitive touches is the clear values; the visibility buffer is
@@ -18,9 +21,13 @@ bool Frame::shade_tile(int tile, TileBuffers& tb, DeferredTile& ds) const {
   for (size_t i = 0; i < used_; ++i)
     if (draws_[i]->touches(tile)) empty = false, deferred |= draws_[i]->deferrable();
   if (empty) return false;
-  tb.clear(clear_, float_colour());
+  if (s.refine) {
+    tb.clear_packets(clear_, fc, deferred, s.refine->packets, s.refine->npackets);
+  } else {
+    tb.clear(clear_, fc);
+    if (deferred) tb.clear_vis();
+  }
   ds.reset();
-  if (deferred) tb.clear_vis();
   // Shade what the deferred draws won so far: before a forward draw (lines) and at
   // the end of the tile, so the order of the draws is kept.
   auto flush = [&] {
@@ -72,8 +79,7 @@ void Frame::render_frames(Renderer& r, std::span<Frame* const> frames) {
 
 void Frame::render_samples(Renderer& r, std::span<Frame* const> samples, const SampleSums& sums) {
   if (samples.empty()) return;
-  const Frame& f0 = *samples[0];
-  const RenderTarget& out = f0.target_;
+  const RenderTarget& out = samples[0]->target_;
   for (const Frame* f : samples) {
     if (f->target_.width != out.width || f->target_.height != out.height)
       throw std::invalid_argument("Frame::render_samples: the samples' sizes differ");
@@ -81,14 +87,38 @@ void Frame::render_samples(Renderer& r, std::span<Frame* const> samples, const S
   }
   if ((sums.add || !sums.resolve) && !sums.rgba)
     throw std::invalid_argument("Frame::render_samples: sums across calls need SampleSums::rgba");
+  sample_tiles(r, samples, {}, 0.f, sums);
+}
+
+void Frame::render_offsets(Renderer& r, std::span<const std::array<int32_t, 2>> offsets, float derivative_scale,
+                           const SampleSums& sums) const {
+  if (offsets.empty()) return;
+  if (!options_.sample_offsets) throw std::invalid_argument("Frame::render_offsets: the frame has no sample offsets");
+  for (const auto& o : offsets)
+    if (o[0] < -kSubPixel / 2 || o[0] >= kSubPixel / 2 || o[1] < -kSubPixel / 2 || o[1] >= kSubPixel / 2)
+      throw std::invalid_argument("Frame::render_offsets: a sample offset leaves the pixel");
+  if ((sums.add || !sums.resolve) && !sums.rgba)
+    throw std::invalid_argument("Frame::render_offsets: sums across calls need SampleSums::rgba");
+  const Frame* self[1] = {this};
+  sample_tiles(r, self, offsets, derivative_scale, sums);
+}
+
+void Frame::sample_tiles(Renderer& r, std::span<const Frame* const> frames,
+                         std::span<const std::array<int32_t, 2>> offsets, float derivative_scale,
+                         const SampleSums& sums) {
+  // sample k: frame k at the pixel centres, or frame 0 at offsets[k]
+  const Frame& f0 = *frames[0];
+  const RenderTarget& out = f0.target_;
+  const size_t nsamples = offsets.empty() ? frames.size() : offsets.size();
   struct Scratch {
     std::unique_ptr<TileBuffers> tb = std::make_unique<TileBuffers>();
     std::unique_ptr<TileBuffers> sum = std::make_unique<TileBuffers>();  // colourf: the sum; depth
     DeferredTile ds;
+    std::unique_ptr<RefineTile> refine = std::make_unique<RefineTile>();
   };
   static const char token = 0;
   constexpr int kPx = kTileSize * kTileSize;
-  const float inv = 1.f / float(sums.count > 0 ? sums.count : int(samples.size()));
+  const float inv = 1.f / float(sums.count > 0 ? sums.count : int(nsamples));
   // the first call writes the depth (of the first sample), the last the colours
   RenderTarget colourOut = out, depthOut{out.width, out.height, nullptr, nullptr, out.depth};
   if (sums.add) colourOut.depth = nullptr;
@@ -98,9 +128,20 @@ void Frame::render_samples(Renderer& r, std::span<Frame* const> samples, const S
     // not look, and the fuzzer's leak checks reported them)
     static thread_local Scratch sc;
     TileBuffers &tb = *sc.tb, &sum = *sc.sum;
+    RefineTile& refine = *sc.refine;
     for (int tile = rg.begin(); tile < rg.end(); ++tile) {
       const int x0 = tile % f0.tiles_x_ * kTileSize, y0 = tile / f0.tiles_x_ * kTileSize;
       const int w = std::min(kTileSize, out.width - x0), h = std::min(kTileSize, out.height - y0);
+      // adaptive: nothing to sample leaves the target's pixels as they are
+      if (sums.refine && !refine.build(sums.refine, out.width, out.height, x0, y0)) continue;
+      const RefineTile* tile_refine = sums.refine ? &refine : nullptr;
+      // the packets the sums are kept for: every one, or the sampled ones
+      const auto each_packet = [&](auto&& fn) {
+        if (tile_refine)
+          for (int p = 0; p < refine.npackets; ++p) fn(int(refine.packets[p]));
+        else
+          for (int i = 0; i < kPx; i += kLanes) fn(i);
+      };
       // tile pixel (x, y) <-> sums.rgba, in both directions
       const auto carry = [&](bool load) {
         for (int y = 0; y < h; ++y)
@@ -112,33 +153,54 @@ void Frame::render_samples(Renderer& r, std::span<Frame* const> samples, const S
       };
       // sample 0 straight into sum (its depth is the one written), the others added
       // in order: the sums are those of adding the samples one by one
-      for (size_t k = 0; k < samples.size(); ++k) {
-        const Frame& f = *samples[k];
+      for (size_t k = 0; k < nsamples; ++k) {
+        const Frame& f = offsets.empty() ? *frames[k] : f0;
+        TileSample ts{tile_refine, 0, 0, derivative_scale, true};
+        if (!offsets.empty()) ts.x = offsets[k][0], ts.y = offsets[k][1];
         TileBuffers& dst = k == 0 ? sum : tb;
-        if (!f.shade_tile(tile, dst, sc.ds)) dst.clear(f.clear_, true);
+        if (!f.shade_tile(tile, dst, sc.ds, ts)) {
+          if (tile_refine)
+            dst.clear_packets(f.clear_, true, false, refine.packets, refine.npackets);
+          else
+            dst.clear(f.clear_, true);
+        }
         if (k == 0 && sums.add) carry(true);
         if (k > 0)
-          for (int c = 0; c < 4; ++c)
-            for (int i = 0; i < kPx; i += kLanes)
+          each_packet([&](int i) {
+            for (int c = 0; c < 4; ++c)
               (vfloat::load_aligned(sum.colourf[c] + i) + vfloat::load_aligned(tb.colourf[c] + i))
                   .store_aligned(sum.colourf[c] + i);
+          });
       }
       if (!sums.resolve) {
         carry(false);
-        if (!sums.add && out.depth) write_tile(sum, depthOut, x0, y0);
+        if (!sums.add && out.depth && !sums.refine) write_tile(sum, depthOut, x0, y0);
         continue;
       }
       // the average, and its bytes (pack_rgba8: the same rounding as the scalar one)
       const vfloat vinv(inv);
-      for (int i = 0; i < kPx; i += kLanes) {
+      each_packet([&](int i) {
         vfloat v[4];
         for (int c = 0; c < 4; ++c) {
           v[c] = vfloat::load_aligned(sum.colourf[c] + i) * vinv;
           v[c].store_aligned(sum.colourf[c] + i);
         }
         pack_rgba8(v[0], v[1], v[2], v[3]).store_aligned(reinterpret_cast<int32_t*>(sum.colour8 + i));
+      });
+      if (!sums.refine) {
+        write_tile(sum, colourOut, x0, y0);
+        continue;
       }
-      write_tile(sum, colourOut, x0, y0);
+      // only the sampled pixels, colour planes only
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+          const int i = tile_index(x, y);
+          if (!refine.pixel[i]) continue;
+          const size_t p = size_t(y0 + y) * out.width + x0 + x;
+          if (out.rgba8) out.rgba8[size_t(y0 + y) * out.rgba8_stride() + x0 + x] = sum.colour8[i];
+          if (out.rgba32f)
+            for (int c = 0; c < 4; ++c) out.rgba32f[4 * p + c] = sum.colourf[c][i];
+        }
     }
   };
   detail::annotated_parallel(&token, [&] {
@@ -147,6 +209,7 @@ void Frame::render_samples(Renderer& r, std::span<Frame* const> samples, const S
                         tbb::simple_partitioner());
     });
   });
+
 }
 
 }  // namespace raster

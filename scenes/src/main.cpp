@@ -38,6 +38,8 @@ struct Options {
   std::string shading = "auto";
   std::string quality = "seed";
   int spp = 0;  // 0: 1 for seed, 64 for reference
+  bool adaptive = false;
+  int adaptive_threshold = 4;
   std::string dump_textures;
   scenes::SceneOptions scene_opts;
 };
@@ -78,6 +80,11 @@ int run(const Options& o) {
   q.reference = o.quality == "reference";
   q.spp = o.spp > 0 ? o.spp : (q.reference ? 64 : 1);
   if (!scenes::valid_spp(q.spp)) throw std::runtime_error("--spp must be a square (1, 4, 9, 16, ...) up to 4096");
+  if (o.adaptive_threshold < 0 || o.adaptive_threshold > 510)
+    throw std::runtime_error("--adaptive-threshold must be in 0..510");
+  if (o.adaptive && q.spp == 1) throw std::runtime_error("--adaptive needs --spp > 1 (the samples of refined pixels)");
+  q.adaptive = o.adaptive;
+  q.adaptive_threshold = o.adaptive_threshold;
   raster::Renderer renderer(o.threads);
   scenes::FrameImage img(o.width, o.height, exr);
 
@@ -141,6 +148,13 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--spp", o.spp, "Samples per pixel, a square (1, 4, 16, 64, ...), box-filtered (default 1, "
                                   "reference 64)");
+  app.add_flag("--adaptive", o.adaptive,
+               "Adaptive supersampling: render 1 sample per pixel, then --spp samples only where that image bends "
+               "(|a + b - 2c| > --adaptive-threshold in R, G or B along a row, column or diagonal: edges, lines, "
+               "band boundaries); other pixels keep their centre sample (quality knob)");
+  app.add_option("--adaptive-threshold", o.adaptive_threshold,
+                 "--adaptive: second difference in 1/255 steps above which a pixel is supersampled")
+      ->capture_default_str();
   app.add_option("--filter", o.scene_opts.filter, "Texture filter: nearest, bilinear, trilinear")->capture_default_str();
   app.add_flag("--fast-pow", o.scene_opts.fast_pow, "bump, env: specular power by repeated squaring instead of pow");
   app.add_flag("--fast-rsqrt", o.scene_opts.fast_rsqrt,

@@ -1,12 +1,102 @@
 // Supersampling and the reference renderer (see quality.h).
 #include "scenes/quality.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <vector>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
 namespace scenes {
+
+namespace {
+/// Pixel (x, y) of the image, its coordinates clamped into it.
+struct Clamped {
+  const uint32_t* rgba8;
+  int width, height, stride;
+  uint32_t operator()(int x, int y) const {
+    return rgba8[size_t(std::clamp(y, 0, height - 1)) * stride + std::clamp(x, 0, width - 1)];
+  }
+};
+
+/// The largest |a + b - 2 c| over R, G, B and the four lines through (x, y) (row,
+/// column, both diagonals), with the image's edge pixels repeated.
+inline int curvature(const Clamped& im, int x, int y) {
+  const uint32_t c = im(x, y);
+  const std::array<std::array<int, 4>, 4> lines = {{{-1, 0, 1, 0}, {0, -1, 0, 1}, {-1, -1, 1, 1}, {1, -1, -1, 1}}};
+  int m = 0;
+  for (const auto& l : lines) {
+    const uint32_t a = im(x + l[0], y + l[1]), b = im(x + l[2], y + l[3]);
+    for (int k = 0; k < 3; ++k) {
+      const int ca = int(a >> (8 * k) & 0xFFu), cb = int(b >> (8 * k) & 0xFFu), cc = int(c >> (8 * k) & 0xFFu);
+      m = std::max(m, std::abs(ca + cb - 2 * cc));
+    }
+  }
+  return m;
+}
+
+#if defined(__AVX2__)
+/// [m]: four bytes, byte k = bit 4k of m (one per pixel of a 16-lane compare mask).
+const std::array<uint32_t, 16> kFlagBytes = [] {
+  std::array<uint32_t, 16> t{};
+  for (int m = 0; m < 16; ++m)
+    for (int k = 0; k < 4; ++k) t[size_t(m)] |= uint32_t(m >> k & 1) << (8 * k);
+  return t;
+}();
+#endif
+}  // namespace
+
+void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int threshold, uint8_t* out) {
+  const int t = std::clamp(threshold, 0, 510);
+  const Clamped im{rgba8, width, height, stride};
+  tbb::parallel_for(tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rg) {
+    for (int y = rg.begin(); y < rg.end(); ++y) {
+      uint8_t* o = out + size_t(y) * width;
+      int x = 0;
+#if defined(__AVX2__)
+      if (y > 0 && y + 1 < height && width >= 6) {
+        o[0] = curvature(im, 0, y) > t;
+        x = 1;
+        // four pixels (16 channels in 16-bit lanes) at a time
+        const uint32_t* r0 = rgba8 + size_t(y - 1) * stride;
+        const uint32_t* r1 = r0 + stride;
+        const uint32_t* r2 = r1 + stride;
+        const auto load = [](const uint32_t* p) {
+          return _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+        };
+        const __m256i vt = _mm256_set1_epi16(int16_t(t));
+        // R, G, B lanes of each pixel (alpha's lanes never count)
+        const __m256i rgb = _mm256_setr_epi16(-1, -1, -1, 0, -1, -1, -1, 0, -1, -1, -1, 0, -1, -1, -1, 0);
+        for (; x + 5 <= width; x += 4) {
+          const __m256i c2 = _mm256_slli_epi16(load(r1 + x), 1);
+          const auto dev = [&](const uint32_t* a, const uint32_t* b) {
+            return _mm256_abs_epi16(_mm256_sub_epi16(_mm256_add_epi16(load(a), load(b)), c2));
+          };
+          __m256i m = dev(r1 + x - 1, r1 + x + 1);
+          m = _mm256_max_epi16(m, dev(r0 + x, r2 + x));
+          m = _mm256_max_epi16(m, dev(r0 + x - 1, r2 + x + 1));
+          m = _mm256_max_epi16(m, dev(r0 + x + 1, r2 + x - 1));
+          const __m256i over = _mm256_and_si256(_mm256_cmpgt_epi16(m, vt), rgb);
+          // one bit per pixel: any of its four 16-bit lanes set
+          const __m256i ne = _mm256_xor_si256(_mm256_cmpeq_epi64(over, _mm256_setzero_si256()), _mm256_set1_epi8(-1));
+          const int bits = _mm256_movemask_pd(_mm256_castsi256_pd(ne));
+          std::memcpy(o + x, &kFlagBytes[size_t(bits)], 4);
+        }
+      }
+#endif
+      for (; x < width; ++x) o[x] = curvature(im, x, y) > t;
+    }
+  });
+}
 
 bool valid_spp(int n) {
   if (n < 1 || n > 4096) return false;
@@ -30,6 +120,43 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
     return;
   }
   const int n = int(std::lround(std::sqrt(double(q.spp))));
+  // Fixed-seed jitter inside each cell (a 32-bit LCG: the same on every platform).
+  uint32_t seed = 0x9E3779B9u;
+  auto next = [&seed] {
+    seed = seed * 1664525u + 1013904223u;
+    return float(seed >> 8) * (1.f / 16777216.f);
+  };
+  if (q.adaptive) {
+    // One frame recorded with conservative boxes; its pixel centres give the 1-sample
+    // image, then the pixels where that image bends (refine_mask) are sampled at n x n
+    // offsets from the same records: no vertex work, setup or binning per sample.
+    static thread_local raster::Frame frame;
+    static thread_local std::vector<uint8_t> refine;
+    rs.frame.sample_offsets = true;
+    scene.set_render_settings(rs);
+    const raster::RenderTarget target = out.target();
+    scene.record(r, frame, target, t);
+    frame.render(r);
+    refine.resize(size_t(out.width) * out.height);
+    r.arena().execute([&] {
+      refine_mask(target.rgba8, target.width, target.height, target.rgba8_stride(), q.adaptive_threshold, refine.data());
+    });
+    std::vector<std::array<int32_t, 2>> offsets(size_t(q.spp));
+    const auto step = [](float v) {  // pixels -> sub-pixel steps inside the pixel
+      return std::clamp(int32_t(std::lround(v * float(raster::kSubPixel))), -raster::kSubPixel / 2,
+                        raster::kSubPixel / 2 - 1);
+    };
+    for (int k = 0; k < q.spp; ++k) {
+      const int i = k % n, j = k / n;
+      const float jx = (float(i) + next()) / float(n) - 0.5f, jy = (float(j) + next()) / float(n) - 0.5f;
+      offsets[size_t(k)] = {step(jx), step(jy)};
+    }
+    raster::SampleSums s;
+    s.refine = refine.data();
+    frame.render_offsets(r, offsets, 1.f / float(n), s);
+    if (q.progress) q.progress(q.spp, q.spp);
+    return;
+  }
   // The samples recorded as frames, kBatch at a time, and rendered together tile by
   // tile: a tile's samples are summed in cache (raster::Frame::render_samples); more
   // than kBatch carry their sums in a full-size float buffer between batches. Both
@@ -42,12 +169,6 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
   while (frames.size() < size_t(std::min(q.spp, kBatch))) frames.push_back(std::make_unique<raster::Frame>());
   if (q.spp > kBatch) sums.resize(size_t(out.width) * out.height * 4);
   std::vector<raster::Frame*> batch;
-  // Fixed-seed jitter inside each cell (a 32-bit LCG: the same on every platform).
-  uint32_t seed = 0x9E3779B9u;
-  auto next = [&seed] {
-    seed = seed * 1664525u + 1013904223u;
-    return float(seed >> 8) * (1.f / 16777216.f);
-  };
   rs.frame.derivative_scale = 1.f / float(n);
   rs.frame.float_colour = true;  // the samples are averaged in float
   for (int k = 0; k < q.spp; ++k) {

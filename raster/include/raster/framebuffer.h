@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <algorithm>
 #include <cstring>
 
 #include "raster/fixed_point.h"
@@ -78,6 +79,82 @@ struct alignas(64) TileBuffers {
   }
   void clear_vis() {
     for (int i = 0; i < kTileSize * kTileSize; ++i) vis[i] = -1;
+  }
+  /// clear() and clear_vis() of the listed packets only (indices of their first lane).
+  void clear_packets(const ClearValues& cv, bool float_colour, bool vis_too, const uint16_t* packets, int n) {
+    const uint32_t c8 = pack_rgba8(cv.colour);
+    for (int p = 0; p < n; ++p) {
+      const int i0 = packets[p];
+      for (int i = i0; i < i0 + kLanes; ++i) {
+        colour8[i] = c8;
+        depth[i] = cv.depth;
+        if (vis_too) vis[i] = -1;
+      }
+      if (float_colour)
+        for (int c = 0; c < 4; ++c)
+          for (int i = i0; i < i0 + kLanes; ++i) colourf[c][i] = cv.colour[c];
+    }
+  }
+};
+
+/// The pixels of one tile that adaptive supersampling samples (TileContext::refine),
+/// with the coarser views the rasterizer skips by.
+struct RefineTile {
+  alignas(64) uint8_t pixel[kTileSize * kTileSize];  ///< tile_index() order: 0xFF sampled, 0 not
+  uint8_t block4[(kTileSize / 4) * (kTileSize / 4)];    ///< [by / 4 * (kTileSize / 4) + bx / 4]: any pixel of the 4x4 block
+  uint8_t block16[(kTileSize / 16) * (kTileSize / 16)]; ///< the same per 16x16 block
+  uint16_t packets[kTileSize * kTileSize / kLanes];    ///< first lanes of the packets with a sampled pixel
+  int npackets = 0;
+  uint16_t rows4[kTileSize / 4];  ///< per row of 4x4 blocks: bit bx / 4 = block4 of the row
+  static_assert(kTileSize / 4 <= 16, "rows4 holds one bit per 4x4 block column");
+
+  /// Whether a pixel of the tile-relative box [x0, x1] x [y0, y1] may be sampled (by
+  /// 4x4 blocks): primitives elsewhere are skipped before any per-pixel work.
+  bool any(int x0, int y0, int x1, int y1) const {
+    const uint32_t cols = (2u << (x1 >> 2)) - (1u << (x0 >> 2));
+    for (int by = y0 >> 2; by <= (y1 >> 2); ++by)
+      if (rows4[by] & cols) return true;
+    return false;
+  }
+
+  /// From width*height bytes (nonzero: sampled), for the tile at (x0, y0) of an image
+  /// of the given size; false when no pixel of the tile is sampled.
+  bool build(const uint8_t* image, int width, int height, int x0, int y0) {
+    std::memset(pixel, 0, sizeof pixel);
+    std::memset(block4, 0, sizeof block4);
+    std::memset(block16, 0, sizeof block16);
+    std::memset(rows4, 0, sizeof rows4);
+    npackets = 0;
+    const int w = std::min(kTileSize, width - x0), h = std::min(kTileSize, height - y0);
+    // packet by packet: lanes (0,0) (1,0) (0,1) (1,1) (2,0) (3,0) (2,1) (3,1)
+    for (int y = 0; y < h; y += 2) {
+      const uint8_t* r0 = image + size_t(y0 + y) * width + x0;
+      const uint8_t* r1 = y + 1 < h ? r0 + width : nullptr;
+      for (int x = 0; x < w; x += 4) {
+        const int n = std::min(4, w - x);
+        if (n == 4) {  // the common case: nothing to sample in the packet
+          uint32_t a, b = 0;
+          std::memcpy(&a, r0 + x, 4);
+          if (r1) std::memcpy(&b, r1 + x, 4);
+          if (!(a | b)) continue;
+        }
+        uint8_t l[8] = {};
+        for (int k = 0; k < n; ++k) {
+          l[(k >> 1) * 4 + (k & 1)] = r0[x + k] ? 0xFF : 0;
+          if (r1) l[(k >> 1) * 4 + 2 + (k & 1)] = r1[x + k] ? 0xFF : 0;
+        }
+        uint64_t any;
+        std::memcpy(&any, l, 8);
+        if (!any) continue;
+        const int i = tile_index(x, y);
+        std::memcpy(pixel + i, l, 8);
+        block4[(y >> 2) * (kTileSize / 4) + (x >> 2)] = 1;
+        block16[(y >> 4) * (kTileSize / 16) + (x >> 4)] = 1;
+        rows4[y >> 2] = uint16_t(rows4[y >> 2] | 1u << (x >> 2));
+        packets[npackets++] = uint16_t(i);
+      }
+    }
+    return npackets > 0;
   }
 };
 

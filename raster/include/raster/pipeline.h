@@ -11,6 +11,7 @@
 // any thread count.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -48,6 +49,11 @@ struct SampleSums {
   bool add = false;       ///< start from rgba's sums (an earlier call's samples)
   bool resolve = true;    ///< the last call: write the average of `count` to the target
   int count = 0;          ///< samples over all calls (0: this call's)
+  /// Adaptive supersampling: width*height bytes, nonzero = sample this pixel. Only
+  /// these pixels are rasterized, shaded and, at the resolve, written (colour planes
+  /// only); every other pixel of the target keeps what it holds (the 1-sample image),
+  /// and tiles without such a pixel are not rendered at all. Null: every pixel.
+  const uint8_t* refine = nullptr;
 };
 
 /// Counters of a frame's input (summed over draws).
@@ -79,6 +85,18 @@ struct FrameOptions {
   /// the mean bounding-box area of its triangles.
   enum class Shading : uint8_t { kAuto, kForward, kDeferred };
   Shading shading = Shading::kAuto;
+  /// Triangles binned with conservative boxes (setup_triangle): the frame can then
+  /// also be rendered at samples away from the pixel centres (Frame::render_offsets).
+  /// The image at the centres is the same.
+  bool sample_offsets = false;
+};
+
+/// How one tile is sampled (Frame::shade_tile): which pixels, and where in them.
+struct TileSample {
+  const RefineTile* refine = nullptr;  ///< TileContext::refine (null: every pixel)
+  int32_t x = 0, y = 0;             ///< TileContext::sample_x, sample_y
+  float derivative_scale = 0.f;     ///< 0: the frame's (FrameOptions)
+  bool float_colour = false;        ///< shade float colours too (TileContext::float_colour)
 };
 
 /// FrameOptions::Shading::kAuto defers a draw whose triangles' bounding boxes
@@ -217,6 +235,7 @@ struct DrawOf final : DrawRecord {
             const uint32_t b = ch.bins.offsets[tile], e = ch.bins.offsets[tile + 1];
             for (uint32_t i = b; i < e; ++i) {
               const TriSetup<N>& t = ch.prims[ch.bins.items[i]];
+              if (!triangle_in_refined(t, tc)) continue;
               const size_t at = ds.attrs.size();
               ds.attrs.resize(at + kAttrStride<N>);
               store_attrs(t, ds.attrs.data() + at);
@@ -238,7 +257,7 @@ struct DrawOf final : DrawRecord {
               prog, ch.prims[ch.bins.items[i]], tc);
       }
     };
-    dispatch4(run, state.depth.test, state.depth.write, float_target, ref);
+    dispatch4(run, state.depth.test, state.depth.write, float_target || tc.float_colour, ref);
   }
 
   void shade_deferred(const TileContext& tc, const DeferredTile::Pending& p) const override {
@@ -248,7 +267,7 @@ struct DrawOf final : DrawRecord {
         raster::detail::shade_deferred<P, N, decltype(flt)::value, decltype(rf)::value>(
             prog, tc, tc.deferred->attrs.data() + p.attr_base, p.first, p.end);
       };
-      dispatch4(run, false, false, float_target, ref);
+      dispatch4(run, false, false, float_target || tc.float_colour, ref);
     }
   }
 };
@@ -426,16 +445,32 @@ class Frame {
   /// or sums carried across calls have no SampleSums::rgba.
   static void render_samples(Renderer& r, std::span<Frame* const> samples, const SampleSums& sums = {});
 
+  /// Supersampling from this one recorded frame (FrameOptions::sample_offsets needed;
+  /// the samples shade float colours whatever the frame's setting): as render_samples, with sample k of every pixel taken at
+  /// offsets[k] (sub-pixel steps from the pixel centre, each in [-128, 127]) instead
+  /// of from frame k, and the derivatives scaled by derivative_scale. Vertex work,
+  /// clipping, setup and binning are done once for all samples. Throws
+  /// std::invalid_argument for a frame without sample offsets or an offset out of range.
+  void render_offsets(Renderer& r, std::span<const std::array<int32_t, 2>> offsets, float derivative_scale,
+                      const SampleSums& sums = {}) const;
+
   /// Renders one tile (index tile) of this frame with the given buffers.
   void render_tile(int tile, TileBuffers& tb, DeferredTile& ds) const;
   /// Rasterizes and shades one tile into tb without writing it out; false (tb
   /// untouched) when no primitive touches the tile, which then holds the clear values.
-  bool shade_tile(int tile, TileBuffers& tb, DeferredTile& ds) const;
+  /// s: which pixels are drawn and where they are sampled (default: all, at the centres).
+  bool shade_tile(int tile, TileBuffers& tb, DeferredTile& ds, const TileSample& s = {}) const;
   const ClearValues& clear_values() const { return clear_; }
   /// Whether the tiles shade float colours (an rgba32f target or FrameOptions::float_colour).
   bool float_colour() const { return target_.rgba32f != nullptr || options_.float_colour; }
 
  private:
+  /// render_samples and render_offsets: the tiles of sample k from frames[k] at the
+  /// pixel centres, or (offsets not empty) from frames[0] at offsets[k].
+  static void sample_tiles(Renderer& r, std::span<const Frame* const> frames,
+                           std::span<const std::array<int32_t, 2>> offsets, float derivative_scale,
+                           const SampleSums& sums);
+
   template <class D>
   D& record() {
     if (used_ < draws_.size()) {
@@ -489,7 +524,7 @@ class Frame {
   template <int N>
   void emit_triangle(const float* const v[3], int W, int H, CullMode cull, detail::Chunk<TriSetup<N>>& ch) const {
     TriSetup<N> t;
-    if (!setup_triangle<N>(v, W, H, cull, t)) return;
+    if (!setup_triangle<N>(v, W, H, cull, t, options_.sample_offsets)) return;
     ch.prims.push_back(t);
     push_box(ch.boxes, t.edge.minx, t.edge.miny, t.edge.maxx, t.edge.maxy);
   }

@@ -47,6 +47,19 @@ struct TileContext {
   int x1, y1;  // last pixel of the tile inside the image (inclusive)
   float derivative_scale = 1.f;  // multiplies the derivatives given to fragment()
   DeferredTile* deferred = nullptr;
+  /// When set, only these pixels are rasterized (adaptive supersampling), as if the
+  /// others were outside every primitive; blocks without one are skipped whole.
+  const RefineTile* refine = nullptr;
+  /// Where each pixel is sampled, in sub-pixel steps (1/256 pixel) from its centre,
+  /// each in [-128, 127]: the samples of supersampling from one recorded frame
+  /// (Frame::render_offsets; its triangles set up with conservative boxes).
+  int32_t sample_x = 0, sample_y = 0;
+  /// The sample point's offset within the pixel in pixels: 0.5 at the centre.
+  /// Shade float colours too, whatever the draw's target (the samples that
+  /// Frame::render_offsets sums).
+  bool float_colour = false;
+  float cx() const { return 0.5f + float(sample_x) * (1.f / kSubPixel); }
+  float cy() const { return 0.5f + float(sample_y) * (1.f / kSubPixel); }
 };
 
 /// The reference instance of a program: fragment() over double, one lane at a time.
@@ -159,8 +172,8 @@ template <class P, int N, bool kFloat, bool kRef>
   constexpr int K = P::kDerivatives;
   TileBuffers& tb = *tc.tb;
   const int idx = tile_index(px, py);
-  const vfloat fx = vfloat(float(tc.x0 + px) + 0.5f) + lane_dx() - pl.x0;
-  const vfloat fy = vfloat(float(tc.y0 + py) + 0.5f) + lane_dy() - pl.y0;
+  const vfloat fx = vfloat(float(tc.x0 + px) + tc.cx()) + lane_dx() - pl.x0;
+  const vfloat fy = vfloat(float(tc.y0 + py) + tc.cy()) + lane_dy() - pl.y0;
 
   // Perspective-correct varyings and their exact screen derivatives:
   // v = P / Q with P, Q affine, so dv/dx = (P_x - v Q_x) / Q.
@@ -193,13 +206,28 @@ template <class P, int N, bool kFloat, bool kRef>
   }
 }
 
+/// TileContext::refine of the packet at (px, py) as a lane mask.
+inline vmask refine_mask(const TileContext& tc, int px, int py) {
+  const uint8_t* m = tc.refine->pixel + tile_index(px, py);
+#if defined(__AVX2__)
+  if constexpr (kLanes == 8) {
+    // eight 0 / 0xFF bytes, sign-extended to 32-bit lanes of 0 / -1
+    const __m256i v = _mm256_cvtepi8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(m)));
+    return xsimd::bool_cast(vint(v) != vint(0));
+  }
+#endif
+  alignas(64) int32_t a[kLanes];
+  for (int i = 0; i < kLanes; ++i) a[i] = m[i];
+  return xsimd::bool_cast(vint::load_aligned(a) != vint(0));
+}
+
 /// Depth test of the packet at (px, py): narrows cover; returns the interpolated z
 /// and the stored depths through z and old_z.
 template <int N, bool kTest, bool kWrite>
 inline vmask depth_test(const TriSetup<N>& t, const TileContext& tc, int px, int py, vmask cover, vfloat& z,
                         vfloat& old_z) {
-  const vfloat fx = vfloat(float(tc.x0 + px) + 0.5f - t.x0) + lane_dx();
-  const vfloat fy = vfloat(float(tc.y0 + py) + 0.5f - t.y0) + lane_dy();
+  const vfloat fx = vfloat(float(tc.x0 + px) + tc.cx() - t.x0) + lane_dx();
+  const vfloat fy = vfloat(float(tc.y0 + py) + tc.cy() - t.y0) + lane_dy();
   // Window depth, clamped to [0, 1] as GL does (the plane can overshoot by rounding).
   z = xsimd::min(xsimd::max(xsimd::fma(vfloat(t.z.qy), fy, xsimd::fma(vfloat(t.z.qx), fx, vfloat(t.z.q0))), vfloat(0.f)),
                  vfloat(1.f));
@@ -244,7 +272,9 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
   for (int py = 0; py < h; py += 2) {
     for (int px = 0; px < w; px += 4) {
       const vint id = vint::load_aligned(tc.tb->vis + tile_index(px, py));
-      const vimask mine = (id >= vint(first)) && (id < vint(end));
+      vimask mine = (id >= vint(first)) && (id < vint(end));
+      // adaptive: the vis ids of the other pixels were not cleared
+      if (tc.refine) mine = mine && xsimd::bool_cast(refine_mask(tc, px, py));
       if (xsimd::none(mine)) continue;
       const vint local = xsimd::select(mine, id - vint(first), vint(0));
       const int32_t l0 = local.get(0);
@@ -269,11 +299,26 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
 
 }  // namespace detail
 
+/// Whether the triangle's box meets a pixel of the tile that is drawn (every pixel
+/// unless TileContext::refine).
+template <int N>
+inline bool triangle_in_refined(const TriSetup<N>& t, const TileContext& tc) {
+  if (!tc.refine) return true;
+  const EdgeSetup& e = t.edge;
+  const int rx0 = std::max(e.minx, tc.x0) - tc.x0, rx1 = std::min(e.maxx, tc.x1) - tc.x0;
+  const int ry0 = std::max(e.miny, tc.y0) - tc.y0, ry1 = std::min(e.maxy, tc.y1) - tc.y0;
+  return rx0 <= rx1 && ry0 <= ry1 && tc.refine->any(rx0, ry0, rx1, ry1);
+}
+
 /// Rasterizes one set-up triangle into the tile: shades it (forward) or records
 /// it as the visible triangle `id` of its pixels (deferred).
 template <class P, int N, bool kTest, bool kWrite, bool kFloat, bool kRef, bool kDeferred>
 void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc, int32_t id) {
   auto emit = [&](int px, int py, vmask cover) {
+    if (tc.refine) {
+      cover = cover && detail::refine_mask(tc, px, py);
+      if (xsimd::none(cover)) return;
+    }
     if constexpr (kDeferred) {
       detail::visibility_packet<N, kTest, kWrite>(t, tc, px, py, cover, id);
     } else {
@@ -285,10 +330,16 @@ void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc,
   const int rx0 = std::max(e.minx, tc.x0) - tc.x0, rx1 = std::min(e.maxx, tc.x1) - tc.x0;
   const int ry0 = std::max(e.miny, tc.y0) - tc.y0, ry1 = std::min(e.maxy, tc.y1) - tc.y0;
   if (rx0 > rx1 || ry0 > ry1) return;
+  if (tc.refine && !tc.refine->any(rx0, ry0, rx1, ry1)) return;
 
   // Edge values at the tile origin (64-bit) and the corner offsets per block size.
   int64_t et[3];
-  for (int k = 0; k < 3; ++k) et[k] = int64_t(e.A[k]) * tc.x0 + int64_t(e.B[k]) * tc.y0 + e.c[k];
+  for (int k = 0; k < 3; ++k) {
+    const int64_t c = (tc.sample_x | tc.sample_y)
+                          ? (e.e00[k] + int64_t(e.A[k]) * tc.sample_x + int64_t(e.B[k]) * tc.sample_y) >> kSubPixelBits
+                          : e.c[k];
+    et[k] = int64_t(e.A[k]) * tc.x0 + int64_t(e.B[k]) * tc.y0 + c;
+  }
   auto corner = [&](int k, int bx, int by) { return et[k] + int64_t(e.A[k]) * bx + int64_t(e.B[k]) * by; };
   auto reject_off = [&](int k, int s) {
     return int64_t(std::max(e.A[k], 0)) * (s - 1) + int64_t(std::max(e.B[k], 0)) * (s - 1);
@@ -308,6 +359,7 @@ void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc,
 
   // One 4x4 block at (bx, by); `full` when known covered.
   auto block4 = [&](int bx, int by, bool full) {
+    if (tc.refine && !tc.refine->block4[(by >> 2) * (kTileSize / 4) + (bx >> 2)]) return;
     if (!full) {
       int64_t c[3];
       bool all_in = true;
@@ -348,6 +400,7 @@ void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc,
   // Large: 16x16 blocks first.
   for (int sy = ry0 & ~15; sy <= ry1; sy += 16) {
     for (int sx = rx0 & ~15; sx <= rx1; sx += 16) {
+      if (tc.refine && !tc.refine->block16[(sy >> 4) * (kTileSize / 16) + (sx >> 4)]) continue;
       bool all_in = true, out = false;
       for (int k = 0; k < 3; ++k) {
         const int64_t c = corner(k, sx, sy);
@@ -398,8 +451,15 @@ struct LineSetup {
 /// at the line's point; depth is tested per pixel and written only to the pixel the
 /// aliased line would draw.
 template <class P, int N, bool kTest, bool kWrite, bool kFloat, bool kRef>
-void raster_line(const P& prog, const LineSetup<N>& l, const TileContext& tc) {
-  if (l.maxx < tc.x0 || l.minx > tc.x1 || l.maxy < tc.y0 || l.miny > tc.y1) return;
+void raster_line(const P& prog, const LineSetup<N>& line, const TileContext& tc) {
+  if (line.maxx < tc.x0 || line.minx > tc.x1 || line.maxy < tc.y0 || line.miny > tc.y1) return;
+  // a sample moved by (ox, oy) sees the line moved by (-ox, -oy) (the box has a
+  // pixel of margin)
+  LineSetup<N> l = line;
+  if (tc.sample_x | tc.sample_y) {
+    const float ox = float(tc.sample_x) * (1.f / kSubPixel), oy = float(tc.sample_y) * (1.f / kSubPixel);
+    l.xa -= ox, l.xb -= ox, l.ya -= oy, l.yb -= oy;
+  }
   const float dx = l.xb - l.xa, dy = l.yb - l.ya;
   const bool xmajor = std::abs(dx) >= std::abs(dy);
   const float a0 = xmajor ? l.xa : l.ya, a1 = xmajor ? l.xb : l.yb;
@@ -436,6 +496,7 @@ void raster_line(const P& prog, const LineSetup<N>& l, const TileContext& tc) {
   const auto plot = [&](int x, int y, float z, const float rgba[4], float w, bool depth) {
     if (x < tc.x0 || x > tc.x1 || y < tc.y0 || y > tc.y1 || !(w > 0.f)) return;
     const int idx = tile_index(x - tc.x0, y - tc.y0);
+    if (tc.refine && !tc.refine->pixel[idx]) return;
     if (kTest && !(z <= tb.depth[idx])) return;
     if (w >= 1.f) {
       tb.colour8[idx] = pack_rgba8(rgba);
@@ -462,6 +523,7 @@ void raster_line(const P& prog, const LineSetup<N>& l, const TileContext& tc) {
     if (!l.smooth) {
       const int x = xmajor ? i : j, y = xmajor ? j : i;
       if (x < tc.x0 || x > tc.x1 || y < tc.y0 || y > tc.y1) continue;
+      if (tc.refine && !tc.refine->pixel[tile_index(x - tc.x0, y - tc.y0)]) continue;
       if (kTest && !(z <= tb.depth[tile_index(x - tc.x0, y - tc.y0)])) continue;
       float rgba[4];
       shade(s, rgba);
@@ -481,6 +543,7 @@ void raster_line(const P& prog, const LineSetup<N>& l, const TileContext& tc) {
     const auto visible = [&](int jk, float w) {
       const int x = xmajor ? i : jk, y = xmajor ? jk : i;
       if (x < tc.x0 || x > tc.x1 || y < tc.y0 || y > tc.y1 || !(w > 0.f)) return false;
+      if (tc.refine && !tc.refine->pixel[tile_index(x - tc.x0, y - tc.y0)]) return false;
       return !kTest || z <= tb.depth[tile_index(x - tc.x0, y - tc.y0)];
     };
     if (!visible(jl, w0) && !visible(jl + 1, w1)) continue;

@@ -27,6 +27,9 @@ enum class CullMode : uint8_t { kNone, kBack, kFront };
 struct EdgeSetup {
   int32_t A[3], B[3];
   int64_t c[3];
+  /// E(128, 128) + bias: c of a sample moved by (ox, oy) sub-pixel steps from the
+  /// pixel centres is (e00 + A ox + B oy) >> 8 (floor division by 256).
+  int64_t e00[3];
   int32_t minx, miny, maxx, maxy;  // inclusive pixel bounding box, inside the image
 };
 
@@ -74,8 +77,12 @@ inline WindowVertex to_window(const float* v, int width, int height) {
 /// Sets up the triangle (p[0], p[1], p[2]) whose clip-space vertices (stride floats
 /// each, varyings from index 4) lie inside the guard band. Returns false when it
 /// is culled, degenerate, or covers no pixel centre.
+/// conservative: the bounding box holds every pixel that a sample anywhere in the
+/// pixel could find covered (TileContext::sample_x/y), not only the pixel centres:
+/// one pixel wider at most, and a triangle between centres is kept.
 template <int N>
-bool setup_triangle(const float* const p[3], int width, int height, CullMode cull, TriSetup<N>& t) {
+bool setup_triangle(const float* const p[3], int width, int height, CullMode cull, TriSetup<N>& t,
+                    bool conservative = false) {
   WindowVertex wv[3] = {to_window(p[0], width, height), to_window(p[1], width, height),
                         to_window(p[2], width, height)};
   // Signed doubled area in the y-down window: counter-clockwise in NDC (front) is
@@ -93,10 +100,12 @@ bool setup_triangle(const float* const p[3], int width, int height, CullMode cul
   int32_t minY = std::min({wv[0].Y, wv[1].Y, wv[2].Y}), maxY = std::max({wv[0].Y, wv[1].Y, wv[2].Y});
   const int64_t half = kSubPixel / 2;
   EdgeSetup& e = t.edge;
-  e.minx = static_cast<int32_t>(std::max<int64_t>(0, -floor_div(-(minX - half), kSubPixel)));
-  e.miny = static_cast<int32_t>(std::max<int64_t>(0, -floor_div(-(minY - half), kSubPixel)));
-  e.maxx = static_cast<int32_t>(std::min<int64_t>(width - 1, floor_div(maxX - half, kSubPixel)));
-  e.maxy = static_cast<int32_t>(std::min<int64_t>(height - 1, floor_div(maxY - half, kSubPixel)));
+  // (samples of pixel i lie in [256 i, 256 i + 255] when moved within the pixel)
+  const int64_t lo = conservative ? kSubPixel - 1 : half, hi = conservative ? 0 : half;
+  e.minx = static_cast<int32_t>(std::max<int64_t>(0, -floor_div(-(minX - lo), kSubPixel)));
+  e.miny = static_cast<int32_t>(std::max<int64_t>(0, -floor_div(-(minY - lo), kSubPixel)));
+  e.maxx = static_cast<int32_t>(std::min<int64_t>(width - 1, floor_div(maxX - hi, kSubPixel)));
+  e.maxy = static_cast<int32_t>(std::min<int64_t>(height - 1, floor_div(maxY - hi, kSubPixel)));
   if (e.minx > e.maxx || e.miny > e.maxy) return false;
 
   // Edge functions with the top-left rule.
@@ -110,7 +119,8 @@ bool setup_triangle(const float* const p[3], int width, int height, CullMode cul
     const int64_t e00 = int64_t(A) * half + int64_t(B) * half + C;
     e.A[k] = A;
     e.B[k] = B;
-    e.c[k] = floor_div(e00 + (top_left ? 0 : -1), kSubPixel);
+    e.e00[k] = e00 + (top_left ? 0 : -1);
+    e.c[k] = floor_div(e.e00[k], kSubPixel);
   }
 
   // Interpolation planes from the snapped positions (vertex order as given: the

@@ -9,6 +9,7 @@
 // scalar instance (exact powers and normalizations, per-sample filtering).
 #pragma once
 
+#include <cstdint>
 #include <functional>
 
 #include "scenes/output.h"
@@ -20,9 +21,23 @@ struct QualitySettings {
   int spp = 1;             ///< samples per pixel, a square: 1, 4, 9, 16, ...
   bool reference = false;  ///< double-precision scalar shading
   raster::FrameOptions::Shading shading = raster::FrameOptions::Shading::kAuto;
+  /// Adaptive supersampling (with spp > 1): the 1-sample image first, then spp samples
+  /// only in the pixels that image shows contrast at (refine_mask with
+  /// adaptive_threshold); every other pixel keeps its centre sample.
+  bool adaptive = false;
+  int adaptive_threshold = 4;  ///< in 1/255 steps (0..510), see refine_mask
   /// Called after each batch of samples with (samples done, spp), if set.
   std::function<void(int, int)> progress;
 };
+
+/// The pixels adaptive supersampling samples: out[y * width + x] = 1 when the
+/// RGBA8 image (rows `stride` pixels apart) bends at (x, y) by more than `threshold`:
+/// |a + b - 2 c| > threshold for the pixel's value c in R, G or B and its two
+/// neighbours a, b along the row, the column or a diagonal (edge pixels repeated at
+/// the image's border); else 0. The box filter of a pixel equals its centre sample
+/// where the image is linear across it (a ramp, a magnified bilinear texture) and
+/// differs where it bends or jumps: edges, lines, band boundaries, minified detail.
+void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int threshold, uint8_t* out);
 
 /// Whether n is a perfect square >= 1 (valid spp).
 bool valid_spp(int n);
