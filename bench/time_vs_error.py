@@ -28,6 +28,9 @@ KNOBS = {
         ("spp4", ["--spp", "4"]),
         ("spp4-line-aa", ["--spp", "4", "--line-aa"]),
         ("spp16", ["--spp", "16"]),
+        ("adaptive4", ["--spp", "4", "--adaptive"]),
+        ("adaptive9", ["--spp", "9", "--adaptive"]),
+        ("adaptive16", ["--spp", "16", "--adaptive"]),
         ("forward", ["--shading", "forward"]),
         ("deferred", ["--shading", "deferred"]),
     ],
@@ -43,6 +46,9 @@ KNOBS = {
         ("spp4", ["--spp", "4"]),
         ("spp4-line-aa", ["--spp", "4", "--line-aa"]),
         ("spp16", ["--spp", "16"]),
+        ("adaptive4", ["--spp", "4", "--adaptive"]),
+        ("adaptive9", ["--spp", "9", "--adaptive"]),
+        ("adaptive16", ["--spp", "16", "--adaptive"]),
         ("forward", ["--shading", "forward"]),
     ],
     "env": [
@@ -62,7 +68,11 @@ KNOBS = {
         ("spp4", ["--spp", "4"]),
         ("spp4-line-aa", ["--spp", "4", "--line-aa"]),
         ("spp4-cube256", ["--spp", "4", "--cube-size", "256"]),
-        ("spp4-adaptive", ["--spp", "4", "--adaptive-cube"]),
+        ("spp4-adaptive-cube", ["--spp", "4", "--adaptive-cube"]),
+        ("adaptive4", ["--spp", "4", "--adaptive"]),
+        ("adaptive9", ["--spp", "9", "--adaptive"]),
+        ("adaptive9-line-aa", ["--spp", "9", "--adaptive", "--line-aa"]),
+        ("adaptive16", ["--spp", "16", "--adaptive"]),
     ],
 }
 

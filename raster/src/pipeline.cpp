@@ -192,15 +192,19 @@ void Frame::sample_tiles(Renderer& r, std::span<const Frame* const> frames,
         continue;
       }
       // only the sampled pixels, colour planes only
-      for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-          const int i = tile_index(x, y);
+      static constexpr int kLaneX[8] = {0, 1, 0, 1, 2, 3, 2, 3}, kLaneY[8] = {0, 0, 1, 1, 0, 0, 1, 1};
+      each_packet([&](int i0) {
+        const int q = i0 / kLanes;  // packet number: row-major 4x2 blocks
+        for (int l = 0; l < kLanes; ++l) {
+          const int i = i0 + l;
           if (!refine.pixel[i]) continue;
-          const size_t p = size_t(y0 + y) * out.width + x0 + x;
-          if (out.rgba8) out.rgba8[size_t(y0 + y) * out.rgba8_stride() + x0 + x] = sum.colour8[i];
+          const int x = x0 + q % (kTileSize / 4) * 4 + kLaneX[l], y = y0 + q / (kTileSize / 4) * 2 + kLaneY[l];
+          const size_t p = size_t(y) * out.width + x;
+          if (out.rgba8) out.rgba8[size_t(y) * out.rgba8_stride() + x] = sum.colour8[i];
           if (out.rgba32f)
             for (int c = 0; c < 4; ++c) out.rgba32f[4 * p + c] = sum.colourf[c][i];
         }
+      });
     }
   };
   detail::annotated_parallel(&token, [&] {

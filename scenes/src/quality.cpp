@@ -146,9 +146,23 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
       return std::clamp(int32_t(std::lround(v * float(raster::kSubPixel))), -raster::kSubPixel / 2,
                         raster::kSubPixel / 2 - 1);
     };
+    // Multi-jittered (Chiu, Shirley and Wang 1994): one sample per cell of the n x n
+    // grid and also one per each of the n*n columns and rows of width 1/(n*n), so a
+    // near-horizontal or near-vertical edge or line (most of the helpers) is cut at
+    // n*n positions, not n. Sample (i, j): x substratum px[i][j], y substratum
+    // py[j][i], both permutations from the fixed-seed generator.
+    std::vector<int> px(size_t(n) * n), py(size_t(n) * n);
+    for (auto* perm : {&px, &py})
+      for (int a = 0; a < n; ++a) {
+        int* p = perm->data() + size_t(a) * n;
+        for (int b = 0; b < n; ++b) p[b] = b;
+        for (int b = n - 1; b > 0; --b) std::swap(p[b], p[std::min(b, int(next() * float(b + 1)))]);
+      }
     for (int k = 0; k < q.spp; ++k) {
       const int i = k % n, j = k / n;
-      const float jx = (float(i) + next()) / float(n) - 0.5f, jy = (float(j) + next()) / float(n) - 0.5f;
+      const float nn = float(n) * float(n);
+      const float jx = (float(i * n + px[size_t(i) * n + j]) + next()) / nn - 0.5f;
+      const float jy = (float(j * n + py[size_t(j) * n + i]) + next()) / nn - 0.5f;
       offsets[size_t(k)] = {step(jx), step(jy)};
     }
     raster::SampleSums s;

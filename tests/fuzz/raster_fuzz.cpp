@@ -9,14 +9,20 @@
 //   then        7 floats per vertex: clip x, y, z, w and three varyings
 //   then        line state: bit 0 smooth lines, bits 1-5 segment count; then 2 index
 //               bytes per segment (mod the vertex count), drawn after the triangles
+//   then        sample state: bit 0 skips rendering the soup again at four sample
+//               offsets (Frame::render_offsets), bit 1 (xor the width's parity) puts
+//               those on a refine mask, bits 2-7 the mask's pattern; then 8 bytes
+//               xored into four fixed offsets (int8 x, y pairs): inputs too short to
+//               reach these bytes still take the path
 //
 // Invariants checked (a violation aborts with a message):
 //   - nothing is written outside the planes (sentinel guards; ASan sees it too);
 //   - with finite varyings, every colour and depth value is finite (lines too);
-//   - rendering with 1 and with 2 threads gives identical bytes;
+//   - rendering with 1 and with 2 threads gives identical bytes (at sample offsets too);
 //   - a closed fan derived from the same input (centre on screen, rim far away,
 //     possibly beyond the guard band, arbitrary w) covers every pixel exactly once
 //     when its triangles are rendered one at a time.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -105,15 +111,30 @@ raster::Renderer& renderer(int threads) {
   return threads == 1 ? r1 : r2;
 }
 
+/// Sample offsets and an optional refine mask (render_offsets instead of render).
+struct Samples {
+  std::vector<std::array<int32_t, 2>> offsets;
+  const uint8_t* refine = nullptr;
+};
+
 void render(Target& t, const std::vector<ClipProgram::Vertex>& v, const std::vector<uint32_t>& idx,
-            const raster::DrawState& st, int threads, const std::vector<uint32_t>& lines = {}) {
+            const raster::DrawState& st, int threads, const std::vector<uint32_t>& lines = {},
+            const Samples* samples = nullptr) {
   raster::Frame f;
   raster::ClearValues cv;
   cv.colour[0] = 0.1f, cv.colour[1] = 0.2f, cv.colour[2] = 0.3f, cv.colour[3] = 0.f;
-  f.begin(t.rt(), cv);
+  raster::FrameOptions fo;
+  fo.sample_offsets = samples != nullptr;
+  f.begin(t.rt(), cv, fo);
   f.draw(renderer(threads), ClipProgram{}, std::span(v), std::span(idx), st);
   if (!lines.empty()) f.draw_lines(renderer(threads), ClipProgram{}, std::span(v), std::span(lines), st);
-  f.render(renderer(threads));
+  if (samples) {
+    raster::SampleSums sums;
+    sums.refine = samples->refine;
+    f.render_offsets(renderer(threads), samples->offsets, 0.5f, sums);
+  } else {
+    f.render(renderer(threads));
+  }
   t.check_guards();
 }
 
@@ -146,16 +167,32 @@ void check_soup(Reader& in, int W, int H, uint8_t state) {
   st.smooth_lines = lineState & 1;
   std::vector<uint32_t> lines(size_t(2) * ((lineState >> 1) % 32));
   for (auto& i : lines) i = uint32_t(in.byte() % nv);
-  Target a(W, H), b(W, H);
-  render(a, v, idx, st, 1, lines);
-  render(b, v, idx, st, 2, lines);
-  if (a.c8 != b.c8 || a.cf != b.cf || a.d != b.d) fail("output differs between 1 and 2 threads");
-  if (raw_varyings) return;
-  for (size_t i = 0; i < size_t(W) * H; ++i) {
-    for (int c = 0; c < 4; ++c)
-      if (!std::isfinite(a.colour(i, c))) fail("non-finite colour from finite varyings", int(i % W), int(i / W));
-    if (!std::isfinite(a.depth(i))) fail("non-finite depth", int(i % W), int(i / W));
+  // then, maybe, the same at sample offsets (adaptive supersampling's path)
+  const uint8_t sampleState = in.byte();
+  Samples samples;
+  static const int8_t kOffsets[8] = {-128, 127, 101, -77, 64, 3, -1, -128};
+  for (int k = 0; k < 4; ++k) {
+    const int8_t x = int8_t(kOffsets[2 * k] ^ int8_t(in.byte())), y = int8_t(kOffsets[2 * k + 1] ^ int8_t(in.byte()));
+    samples.offsets.push_back({x, y});
   }
+  std::vector<uint8_t> mask(size_t(W) * H);
+  for (size_t i = 0; i < mask.size(); ++i) mask[i] = (i * 7 + (sampleState >> 2)) % 5 == 0;
+  if (((sampleState >> 1) ^ W) & 1) samples.refine = mask.data();
+  const auto check = [&](const Samples* sp) {
+    Target a(W, H), b(W, H);
+    render(a, v, idx, st, 1, lines, sp);
+    render(b, v, idx, st, 2, lines, sp);
+    if (a.c8 != b.c8 || a.cf != b.cf || a.d != b.d) fail("output differs between 1 and 2 threads");
+    if (raw_varyings) return;
+    for (size_t i = 0; i < size_t(W) * H; ++i) {
+      if (sp && sp->refine && !sp->refine[i]) continue;  // not written: the sentinel
+      for (int c = 0; c < 4; ++c)
+        if (!std::isfinite(a.colour(i, c))) fail("non-finite colour from finite varyings", int(i % W), int(i / W));
+      if (!std::isfinite(a.depth(i)) && !(sp && sp->refine)) fail("non-finite depth", int(i % W), int(i / W));
+    }
+  };
+  check(nullptr);
+  if (!(sampleState & 1)) check(&samples);
 }
 
 // A fan around an on-screen centre whose rim (3..8 vertices, gaps below 0.9 pi,

@@ -268,33 +268,40 @@ inline void visibility_packet(const TriSetup<N>& t, const TileContext& tc, int p
 template <class P, int N, bool kFloat, bool kRef>
 void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, int32_t first, int32_t end) {
   constexpr int S = kAttrStride<N>;
-  const int w = tc.x1 - tc.x0 + 1, h = tc.y1 - tc.y0 + 1;
-  for (int py = 0; py < h; py += 2) {
-    for (int px = 0; px < w; px += 4) {
-      const vint id = vint::load_aligned(tc.tb->vis + tile_index(px, py));
-      vimask mine = (id >= vint(first)) && (id < vint(end));
-      // adaptive: the vis ids of the other pixels were not cleared
-      if (tc.refine) mine = mine && xsimd::bool_cast(refine_mask(tc, px, py));
-      if (xsimd::none(mine)) continue;
-      const vint local = xsimd::select(mine, id - vint(first), vint(0));
-      const int32_t l0 = local.get(0);
-      LanePlanes<N> pl;
-      if (xsimd::all(local == vint(l0))) {
-        const float* a = attrs + size_t(l0) * S;
-        pl.x0 = vfloat(a[0]), pl.y0 = vfloat(a[1]);
-        for (int k = 0; k < 3; ++k) pl.w[k] = vfloat(a[2 + k]);
-        for (int i = 0; i < N; ++i)
-          for (int k = 0; k < 3; ++k) pl.v[i][k] = vfloat(a[5 + 3 * i + k]);
-      } else {
-        const vint off = local * vint(S);
-        pl.x0 = gather(attrs, off), pl.y0 = gather(attrs + 1, off);
-        for (int k = 0; k < 3; ++k) pl.w[k] = gather(attrs + 2 + k, off);
-        for (int i = 0; i < N; ++i)
-          for (int k = 0; k < 3; ++k) pl.v[i][k] = gather(attrs + 5 + 3 * i + k, off);
-      }
-      shade_lanes<P, N, kFloat, kRef>(prog, pl, tc, px, py, xsimd::bool_cast(mine));
+  const auto packet = [&](int px, int py) {
+    const vint id = vint::load_aligned(tc.tb->vis + tile_index(px, py));
+    vimask mine = (id >= vint(first)) && (id < vint(end));
+    // adaptive: the vis ids of the other pixels were not cleared
+    if (tc.refine) mine = mine && xsimd::bool_cast(refine_mask(tc, px, py));
+    if (xsimd::none(mine)) return;
+    const vint local = xsimd::select(mine, id - vint(first), vint(0));
+    const int32_t l0 = local.get(0);
+    LanePlanes<N> pl;
+    if (xsimd::all(local == vint(l0))) {
+      const float* a = attrs + size_t(l0) * S;
+      pl.x0 = vfloat(a[0]), pl.y0 = vfloat(a[1]);
+      for (int k = 0; k < 3; ++k) pl.w[k] = vfloat(a[2 + k]);
+      for (int i = 0; i < N; ++i)
+        for (int k = 0; k < 3; ++k) pl.v[i][k] = vfloat(a[5 + 3 * i + k]);
+    } else {
+      const vint off = local * vint(S);
+      pl.x0 = gather(attrs, off), pl.y0 = gather(attrs + 1, off);
+      for (int k = 0; k < 3; ++k) pl.w[k] = gather(attrs + 2 + k, off);
+      for (int i = 0; i < N; ++i)
+        for (int k = 0; k < 3; ++k) pl.v[i][k] = gather(attrs + 5 + 3 * i + k, off);
     }
+    shade_lanes<P, N, kFloat, kRef>(prog, pl, tc, px, py, xsimd::bool_cast(mine));
+  };
+  if (tc.refine) {  // only the packets with a drawn pixel
+    for (int p = 0; p < tc.refine->npackets; ++p) {
+      const int q = tc.refine->packets[p] / kLanes;  // packet number: row-major 4x2 blocks
+      packet(q % (kTileSize / 4) * 4, q / (kTileSize / 4) * 2);
+    }
+    return;
   }
+  const int w = tc.x1 - tc.x0 + 1, h = tc.y1 - tc.y0 + 1;
+  for (int py = 0; py < h; py += 2)
+    for (int px = 0; px < w; px += 4) packet(px, py);
 }
 
 }  // namespace detail
