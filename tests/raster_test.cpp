@@ -641,6 +641,9 @@ struct Scene {
     // samples find pixels (in the tile before) that no pixel centre does
     tri(63.75f, 10.f, 63.75f, 50.f, 90.f, 30.f, -0.75f, 0.75f, 0.75f);
     tri(150.f, 63.75f, 190.f, 63.75f, 170.f, 90.f, -0.75f, 0.75f, 0.25f);
+    // and 1/4 into the first column / row of a tile: samples moved back reach them
+    tri(100.f, 20.f, 128.25f, 5.f, 128.25f, 50.f, -0.75f, 0.5f, 0.5f);
+    tri(200.f, 40.f, 240.f, 64.25f, 190.f, 64.25f, -0.75f, 0.25f, 0.75f);
     for (int k = 0; k < 40; ++k) {  // small ones
       const float x = 20.f + 5.25f * float(k), y = 60.f + float(k % 7) * 3.5f;
       tri(x, y, x + 4.5f, y + 1.25f, x + 1.75f, y + 3.75f, -0.25f, 0.25f * float(k % 4), 0.5f);
@@ -721,7 +724,8 @@ TEST(Raster, SampleOffsetsSeeTheSceneMovedTheOtherWay) {
   Renderer r(2);
   const Scene s(0.f, 0.f);
   for (auto shading : {FrameOptions::Shading::kForward, FrameOptions::Shading::kDeferred})
-    for (const auto o : {std::array<int32_t, 2>{64, -32}, std::array<int32_t, 2>{-128, 127}, std::array<int32_t, 2>{101, 3}}) {
+    for (const auto o : {std::array<int32_t, 2>{64, -32}, std::array<int32_t, 2>{-128, 127}, std::array<int32_t, 2>{101, 3},
+                         std::array<int32_t, 2>{-101, -101}}) {
       FrameOptions fo;
       fo.shading = shading;
       const Planes moved = render_plain(r, Scene(-float(o[0]) / 256.f, -float(o[1]) / 256.f), fo);

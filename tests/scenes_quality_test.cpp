@@ -161,10 +161,11 @@ TEST(Quality, RefineMaskIsTheSecondDifferenceTest) {
     const int h = 9, stride = w + 3;
     std::vector<uint32_t> img(size_t(stride) * h);
     for (auto& p : img) {
-      // mostly smooth ramps with some jumps, alpha random (it must not count)
-      const uint32_t v = rnd();
-      p = (v & 0xFF000000u) | ((v >> 4 & 7u) * 0x010101u);
-      if ((v & 15u) == 0) p ^= 0x00C00000u;
+      // small steps in each channel independently, with jumps in one channel at a
+      // time; alpha random (it must not count)
+      const uint32_t v = rnd(), u = rnd();
+      p = (v & 0xFF000000u) | (v >> 4 & 7u) | (v >> 8 & 7u) << 8 | (v >> 12 & 7u) << 16;
+      if ((u >> 8 & 7u) == 0) p ^= 0xC0u << (8 * ((u >> 12) % 3));
     }
     for (const int t : {0, 4, 100, 510}) {
       std::vector<uint8_t> got(size_t(w) * h, 7);

@@ -45,7 +45,7 @@ inline int curvature(const Clamped& im, int x, int y) {
 }
 
 #if defined(__AVX2__)
-/// [m]: four bytes, byte k = bit 4k of m (one per pixel of a 16-lane compare mask).
+/// [m]: four bytes, byte k = bit k of m (one flag per pixel).
 const std::array<uint32_t, 16> kFlagBytes = [] {
   std::array<uint32_t, 16> t{};
   for (int m = 0; m < 16; ++m)

@@ -52,7 +52,8 @@ struct SampleSums {
   /// Adaptive supersampling: width*height bytes, nonzero = sample this pixel. Only
   /// these pixels are rasterized, shaded and, at the resolve, written (colour planes
   /// only); every other pixel of the target keeps what it holds (the 1-sample image),
-  /// and tiles without such a pixel are not rendered at all. Null: every pixel.
+  /// and tiles without such a pixel are not rendered at all. Null: every pixel. With
+  /// sums carried across calls, rgba holds meaningful sums at these pixels only.
   const uint8_t* refine = nullptr;
 };
 
@@ -87,7 +88,9 @@ struct FrameOptions {
   Shading shading = Shading::kAuto;
   /// Triangles binned with conservative boxes (setup_triangle): the frame can then
   /// also be rendered at samples away from the pixel centres (Frame::render_offsets).
-  /// The image at the centres is the same.
+  /// The image at the centres is the same; the larger boxes can tip kAuto shading
+  /// from forward to deferred (the same bytes) and count triangles between pixel
+  /// centres as rasterized.
   bool sample_offsets = false;
 };
 

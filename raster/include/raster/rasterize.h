@@ -58,6 +58,7 @@ struct TileContext {
   /// Shade float colours too, whatever the draw's target (the samples that
   /// Frame::render_offsets sums).
   bool float_colour = false;
+  /// The sample point's offset within the pixel in pixels: 0.5 at the centre.
   float cx() const { return 0.5f + float(sample_x) * (1.f / kSubPixel); }
   float cy() const { return 0.5f + float(sample_y) * (1.f / kSubPixel); }
 };
@@ -270,9 +271,9 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
   constexpr int S = kAttrStride<N>;
   const auto packet = [&](int px, int py) {
     const vint id = vint::load_aligned(tc.tb->vis + tile_index(px, py));
-    vimask mine = (id >= vint(first)) && (id < vint(end));
-    // adaptive: the vis ids of the other pixels were not cleared
-    if (tc.refine) mine = mine && xsimd::bool_cast(refine_mask(tc, px, py));
+    // adaptive (TileContext::refine): only refined packets come here, cleared whole,
+    // and the visibility pass drew only refined pixels
+    const vimask mine = (id >= vint(first)) && (id < vint(end));
     if (xsimd::none(mine)) return;
     const vint local = xsimd::select(mine, id - vint(first), vint(0));
     const int32_t l0 = local.get(0);
