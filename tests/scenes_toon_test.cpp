@@ -173,6 +173,8 @@ TEST(ToonScene, BadInputIsReportedWithoutOutput) {
   const fs::path out = d / "x.png";
   expect_error("--scene nosuch", "unknown scene", out);
   expect_error("--width 0", "out of range", out);
+  expect_error("--adaptive", "--adaptive needs --spp", out);
+  expect_error("--spp 4 --adaptive --adaptive-threshold 511", "--adaptive-threshold must be", out);
   expect_error("--height 100000", "out of range", out);
   expect_error("--time -1", "--time", out);
   expect_error("--time nan", "--time", out);
