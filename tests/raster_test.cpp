@@ -585,8 +585,9 @@ TEST(Raster, RenderSamplesAveragesTheSamplesInOrder) {
       float c[4];
       for (int k = 0; k < 4; ++k) c[k] = (alone[0][4 * p + k] + alone[1][4 * p + k] + alone[2][4 * p + k]) * (1.f / 3.f);
       ASSERT_EQ(rgba8[p], raster::pack_rgba8(c)) << p << " batches " << batches;
-      if (batches == 2)
+      if (batches == 2) {
         for (int k = 0; k < 4; ++k) ASSERT_EQ(rgbaf[4 * p + k], c[k]) << p;
+      }
       ASSERT_EQ(depth[p], depth0[p]) << p;
     }
     const auto red = [&](int x, int y) { return rgba8[size_t(y) * W + x] & 0xFF; };

@@ -213,7 +213,9 @@ TEST(Quality, AdaptiveSamplingRefinesOnlyWhereTheImageBends) {
   scenes::refine_mask(seed.rgba8.data(), w, h, w, q.adaptive_threshold, mask.data());
   int refined = 0;
   for (size_t i = 0; i < mask.size(); ++i) {
-    if (!mask[i]) ASSERT_EQ(adaptive.rgba8[i], seed.rgba8[i]) << i;
+    if (!mask[i]) {
+      ASSERT_EQ(adaptive.rgba8[i], seed.rgba8[i]) << i;
+    }
     refined += mask[i];
   }
   EXPECT_GT(refined, int(mask.size()) / 10);  // small: much of it bends

@@ -92,8 +92,6 @@ void write_tile(const TileBuffers& tb, const RenderTarget& target, int x0, int y
 #endif
   if (target.rgba32f || target.depth) {
     // Packet by packet: lane l is pixel (px + kLaneX[l], py + kLaneY[l]).
-    static constexpr int kLaneX[kLanes] = {0, 1, 0, 1, 2, 3, 2, 3};
-    static constexpr int kLaneY[kLanes] = {0, 0, 1, 1, 0, 0, 1, 1};
     for (int py = 0; py < h; py += 2) {
       for (int px = 0; px < w; px += 4) {
         const int idx = tile_index(px, py);

@@ -4,7 +4,6 @@
 #include <memory>
 #include <stdexcept>
 
-
 namespace raster {
 
 bool Frame::shade_tile(int tile, TileBuffers& tb, DeferredTile& ds, const TileSample& s) const {
@@ -21,12 +20,7 @@ bool Frame::shade_tile(int tile, TileBuffers& tb, DeferredTile& ds, const TileSa
   for (size_t i = 0; i < used_; ++i)
     if (draws_[i]->touches(tile)) empty = false, deferred |= draws_[i]->deferrable();
   if (empty) return false;
-  if (s.refine) {
-    tb.clear_packets(clear_, fc, deferred, s.refine->packets, s.refine->npackets);
-  } else {
-    tb.clear(clear_, fc);
-    if (deferred) tb.clear_vis();
-  }
+  clear_tile(tb, clear_, fc, deferred, s.refine);
   ds.reset();
   // Shade what the deferred draws won so far: before a forward draw (lines) and at
   // the end of the tile, so the order of the draws is kept.
@@ -158,12 +152,7 @@ void Frame::sample_tiles(Renderer& r, std::span<const Frame* const> frames,
         TileSample ts{tile_refine, 0, 0, derivative_scale, true};
         if (!offsets.empty()) ts.x = offsets[k][0], ts.y = offsets[k][1];
         TileBuffers& dst = k == 0 ? sum : tb;
-        if (!f.shade_tile(tile, dst, sc.ds, ts)) {
-          if (tile_refine)
-            dst.clear_packets(f.clear_, true, false, refine.packets, refine.npackets);
-          else
-            dst.clear(f.clear_, true);
-        }
+        if (!f.shade_tile(tile, dst, sc.ds, ts)) clear_tile(dst, f.clear_, true, false, tile_refine);
         if (k == 0 && sums.add) carry(true);
         if (k > 0)
           each_packet([&](int i) {
@@ -192,13 +181,12 @@ void Frame::sample_tiles(Renderer& r, std::span<const Frame* const> frames,
         continue;
       }
       // only the sampled pixels, colour planes only
-      static constexpr int kLaneX[8] = {0, 1, 0, 1, 2, 3, 2, 3}, kLaneY[8] = {0, 0, 1, 1, 0, 0, 1, 1};
       each_packet([&](int i0) {
-        const int q = i0 / kLanes;  // packet number: row-major 4x2 blocks
+        const TilePixel o = packet_origin(i0);
         for (int l = 0; l < kLanes; ++l) {
           const int i = i0 + l;
           if (!refine.pixel[i]) continue;
-          const int x = x0 + q % (kTileSize / 4) * 4 + kLaneX[l], y = y0 + q / (kTileSize / 4) * 2 + kLaneY[l];
+          const int x = x0 + o.x + kLaneX[l], y = y0 + o.y + kLaneY[l];
           const size_t p = size_t(y) * out.width + x;
           if (out.rgba8) out.rgba8[size_t(y) * out.rgba8_stride() + x] = sum.colour8[i];
           if (out.rgba32f)
@@ -213,7 +201,6 @@ void Frame::sample_tiles(Renderer& r, std::span<const Frame* const> frames,
                         tbb::simple_partitioner());
     });
   });
-
 }
 
 }  // namespace raster

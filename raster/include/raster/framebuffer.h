@@ -7,9 +7,9 @@
 // written out only when the target asks for it.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <algorithm>
 #include <cstring>
 
 #include "raster/fixed_point.h"
@@ -62,6 +62,21 @@ inline constexpr int tile_index(int x, int y) {
 }
 static_assert(kLanes == 8, "tile_index assumes 8-lane packets (4x2 pixels)");
 
+/// Pixel offsets of lane l within its 4x2 packet, in the order tile_index() lays out.
+inline constexpr int kLaneX[kLanes] = {0, 1, 0, 1, 2, 3, 2, 3};
+inline constexpr int kLaneY[kLanes] = {0, 0, 1, 1, 0, 0, 1, 1};
+
+/// A tile-relative pixel.
+struct TilePixel {
+  int x, y;
+};
+/// The pixel of the first lane of the packet stored from index i0 (a multiple of
+/// kLanes) on: the inverse of tile_index() for packets.
+inline constexpr TilePixel packet_origin(int i0) {
+  const int q = i0 / kLanes;  // packets are stored row-major over the tile's 4x2 blocks
+  return {q % (kTileSize / 4) * 4, q / (kTileSize / 4) * 2};
+}
+
 /// The cache-resident buffers of one tile being rendered.
 struct alignas(64) TileBuffers {
   uint32_t colour8[kTileSize * kTileSize];
@@ -101,12 +116,13 @@ struct alignas(64) TileBuffers {
 /// with the coarser views the rasterizer skips by.
 struct RefineTile {
   alignas(64) uint8_t pixel[kTileSize * kTileSize];  ///< tile_index() order: 0xFF sampled, 0 not
-  uint8_t block4[(kTileSize / 4) * (kTileSize / 4)];    ///< [by / 4 * (kTileSize / 4) + bx / 4]: any pixel of the 4x4 block
-  uint8_t block16[(kTileSize / 16) * (kTileSize / 16)]; ///< the same per 16x16 block
-  uint16_t packets[kTileSize * kTileSize / kLanes];    ///< first lanes of the packets with a sampled pixel
+  uint16_t packets[kTileSize * kTileSize / kLanes];  ///< first lanes of the packets with a sampled pixel
   int npackets = 0;
-  uint16_t rows4[kTileSize / 4];  ///< per row of 4x4 blocks: bit bx / 4 = block4 of the row
+  uint16_t rows4[kTileSize / 4];  ///< per row of 4x4 blocks: bit bx / 4 set when block (bx, by) has one
   static_assert(kTileSize / 4 <= 16, "rows4 holds one bit per 4x4 block column");
+
+  /// Whether the 4x4 block holding tile-relative pixel (x, y) has a sampled pixel.
+  bool block4(int x, int y) const { return rows4[y >> 2] >> (x >> 2) & 1u; }
 
   /// Whether a pixel of the tile-relative box [x0, x1] x [y0, y1] may be sampled (by
   /// 4x4 blocks): primitives elsewhere are skipped before any per-pixel work.
@@ -121,35 +137,27 @@ struct RefineTile {
   /// of the given size; false when no pixel of the tile is sampled.
   bool build(const uint8_t* image, int width, int height, int x0, int y0) {
     std::memset(pixel, 0, sizeof pixel);
-    std::memset(block4, 0, sizeof block4);
-    std::memset(block16, 0, sizeof block16);
     std::memset(rows4, 0, sizeof rows4);
     npackets = 0;
     const int w = std::min(kTileSize, width - x0), h = std::min(kTileSize, height - y0);
-    // packet by packet: lanes (0,0) (1,0) (0,1) (1,1) (2,0) (3,0) (2,1) (3,1)
+    const auto at = [&](int x, int y) { return x < w && y < h && image[size_t(y0 + y) * width + x0 + x] != 0; };
     for (int y = 0; y < h; y += 2) {
-      const uint8_t* r0 = image + size_t(y0 + y) * width + x0;
-      const uint8_t* r1 = y + 1 < h ? r0 + width : nullptr;
       for (int x = 0; x < w; x += 4) {
-        const int n = std::min(4, w - x);
-        if (n == 4) {  // the common case: nothing to sample in the packet
+        if (x + 4 <= w) {  // the common case: nothing to sample in the packet
           uint32_t a, b = 0;
-          std::memcpy(&a, r0 + x, 4);
-          if (r1) std::memcpy(&b, r1 + x, 4);
+          std::memcpy(&a, image + size_t(y0 + y) * width + x0 + x, 4);
+          if (y + 1 < h) std::memcpy(&b, image + size_t(y0 + y + 1) * width + x0 + x, 4);
           if (!(a | b)) continue;
         }
-        uint8_t l[8] = {};
-        for (int k = 0; k < n; ++k) {
-          l[(k >> 1) * 4 + (k & 1)] = r0[x + k] ? 0xFF : 0;
-          if (r1) l[(k >> 1) * 4 + 2 + (k & 1)] = r1[x + k] ? 0xFF : 0;
+        uint8_t l[kLanes];
+        bool any = false;
+        for (int k = 0; k < kLanes; ++k) {
+          l[k] = at(x + kLaneX[k], y + kLaneY[k]) ? 0xFF : 0;
+          any |= l[k] != 0;
         }
-        uint64_t any;
-        std::memcpy(&any, l, 8);
         if (!any) continue;
         const int i = tile_index(x, y);
-        std::memcpy(pixel + i, l, 8);
-        block4[(y >> 2) * (kTileSize / 4) + (x >> 2)] = 1;
-        block16[(y >> 4) * (kTileSize / 16) + (x >> 4)] = 1;
+        std::memcpy(pixel + i, l, kLanes);
         rows4[y >> 2] = uint16_t(rows4[y >> 2] | 1u << (x >> 2));
         packets[npackets++] = uint16_t(i);
       }
@@ -157,6 +165,17 @@ struct RefineTile {
     return npackets > 0;
   }
 };
+
+/// TileBuffers::clear (and clear_vis when vis) of the whole tile, or with refine of
+/// its sampled packets only.
+inline void clear_tile(TileBuffers& tb, const ClearValues& cv, bool float_colour, bool vis, const RefineTile* refine) {
+  if (refine) {
+    tb.clear_packets(cv, float_colour, vis, refine->packets, refine->npackets);
+    return;
+  }
+  tb.clear(cv, float_colour);
+  if (vis) tb.clear_vis();
+}
 
 /// Writes the clear values into the part of the tile at (x0, y0) inside the target.
 void fill_tile(const RenderTarget& target, const ClearValues& cv, int x0, int y0);

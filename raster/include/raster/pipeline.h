@@ -238,7 +238,7 @@ struct DrawOf final : DrawRecord {
             const uint32_t b = ch.bins.offsets[tile], e = ch.bins.offsets[tile + 1];
             for (uint32_t i = b; i < e; ++i) {
               const TriSetup<N>& t = ch.prims[ch.bins.items[i]];
-              if (!triangle_in_refined(t, tc)) continue;
+              if (!tile_region(t.edge, tc).drawn(tc)) continue;  // before its attributes are stored
               const size_t at = ds.attrs.size();
               ds.attrs.resize(at + kAttrStride<N>);
               store_attrs(t, ds.attrs.data() + at);

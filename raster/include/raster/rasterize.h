@@ -54,7 +54,6 @@ struct TileContext {
   /// each in [-128, 127]: the samples of supersampling from one recorded frame
   /// (Frame::render_offsets; its triangles set up with conservative boxes).
   int32_t sample_x = 0, sample_y = 0;
-  /// The sample point's offset within the pixel in pixels: 0.5 at the centre.
   /// Shade float colours too, whatever the draw's target (the samples that
   /// Frame::render_offsets sums).
   bool float_colour = false;
@@ -110,28 +109,32 @@ namespace detail {
 
 inline const vfloat& lane_dx() {
   static const vfloat v = [] {
-    alignas(64) float a[kLanes] = {0, 1, 0, 1, 2, 3, 2, 3};
+    alignas(64) float a[kLanes];
+    for (int i = 0; i < kLanes; ++i) a[i] = float(kLaneX[i]);
     return vfloat::load_aligned(a);
   }();
   return v;
 }
 inline const vfloat& lane_dy() {
   static const vfloat v = [] {
-    alignas(64) float a[kLanes] = {0, 0, 1, 1, 0, 0, 1, 1};
+    alignas(64) float a[kLanes];
+    for (int i = 0; i < kLanes; ++i) a[i] = float(kLaneY[i]);
     return vfloat::load_aligned(a);
   }();
   return v;
 }
 inline const vint& lane_dxi() {
   static const vint v = [] {
-    alignas(64) int32_t a[kLanes] = {0, 1, 0, 1, 2, 3, 2, 3};
+    alignas(64) int32_t a[kLanes];
+    for (int i = 0; i < kLanes; ++i) a[i] = int32_t(kLaneX[i]);
     return vint::load_aligned(a);
   }();
   return v;
 }
 inline const vint& lane_dyi() {
   static const vint v = [] {
-    alignas(64) int32_t a[kLanes] = {0, 0, 1, 1, 0, 0, 1, 1};
+    alignas(64) int32_t a[kLanes];
+    for (int i = 0; i < kLanes; ++i) a[i] = int32_t(kLaneY[i]);
     return vint::load_aligned(a);
   }();
   return v;
@@ -295,8 +298,8 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
   };
   if (tc.refine) {  // only the packets with a drawn pixel
     for (int p = 0; p < tc.refine->npackets; ++p) {
-      const int q = tc.refine->packets[p] / kLanes;  // packet number: row-major 4x2 blocks
-      packet(q % (kTileSize / 4) * 4, q / (kTileSize / 4) * 2);
+      const TilePixel o = packet_origin(tc.refine->packets[p]);
+      packet(o.x, o.y);
     }
     return;
   }
@@ -307,15 +310,17 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
 
 }  // namespace detail
 
-/// Whether the triangle's box meets a pixel of the tile that is drawn (every pixel
-/// unless TileContext::refine).
-template <int N>
-inline bool triangle_in_refined(const TriSetup<N>& t, const TileContext& tc) {
-  if (!tc.refine) return true;
-  const EdgeSetup& e = t.edge;
-  const int rx0 = std::max(e.minx, tc.x0) - tc.x0, rx1 = std::min(e.maxx, tc.x1) - tc.x0;
-  const int ry0 = std::max(e.miny, tc.y0) - tc.y0, ry1 = std::min(e.maxy, tc.y1) - tc.y0;
-  return rx0 <= rx1 && ry0 <= ry1 && tc.refine->any(rx0, ry0, rx1, ry1);
+/// A primitive's bounding box cut to the tile, tile-relative, inclusive.
+struct TileRegion {
+  int x0, y0, x1, y1;
+  /// Whether it holds a pixel that is drawn (every pixel unless TileContext::refine).
+  bool drawn(const TileContext& tc) const {
+    return x0 <= x1 && y0 <= y1 && (!tc.refine || tc.refine->any(x0, y0, x1, y1));
+  }
+};
+inline TileRegion tile_region(const EdgeSetup& e, const TileContext& tc) {
+  return {std::max(e.minx, tc.x0) - tc.x0, std::max(e.miny, tc.y0) - tc.y0, std::min(e.maxx, tc.x1) - tc.x0,
+          std::min(e.maxy, tc.y1) - tc.y0};
 }
 
 /// Rasterizes one set-up triangle into the tile: shades it (forward) or records
@@ -335,10 +340,9 @@ void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc,
   };
   const EdgeSetup& e = t.edge;
   // Region: the bounding box cut to the tile, tile-relative, inclusive.
-  const int rx0 = std::max(e.minx, tc.x0) - tc.x0, rx1 = std::min(e.maxx, tc.x1) - tc.x0;
-  const int ry0 = std::max(e.miny, tc.y0) - tc.y0, ry1 = std::min(e.maxy, tc.y1) - tc.y0;
-  if (rx0 > rx1 || ry0 > ry1) return;
-  if (tc.refine && !tc.refine->any(rx0, ry0, rx1, ry1)) return;
+  const TileRegion region = tile_region(e, tc);
+  if (!region.drawn(tc)) return;
+  const int rx0 = region.x0, rx1 = region.x1, ry0 = region.y0, ry1 = region.y1;
 
   // Edge values at the tile origin (64-bit) and the corner offsets per block size.
   int64_t et[3];
@@ -367,7 +371,7 @@ void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc,
 
   // One 4x4 block at (bx, by); `full` when known covered.
   auto block4 = [&](int bx, int by, bool full) {
-    if (tc.refine && !tc.refine->block4[(by >> 2) * (kTileSize / 4) + (bx >> 2)]) return;
+    if (tc.refine && !tc.refine->block4(bx, by)) return;
     if (!full) {
       int64_t c[3];
       bool all_in = true;
@@ -408,7 +412,7 @@ void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc,
   // Large: 16x16 blocks first.
   for (int sy = ry0 & ~15; sy <= ry1; sy += 16) {
     for (int sx = rx0 & ~15; sx <= rx1; sx += 16) {
-      if (tc.refine && !tc.refine->block16[(sy >> 4) * (kTileSize / 16) + (sx >> 4)]) continue;
+      if (tc.refine && !tc.refine->any(sx, sy, sx + 15, sy + 15)) continue;
       bool all_in = true, out = false;
       for (int k = 0; k < 3; ++k) {
         const int64_t c = corner(k, sx, sy);
