@@ -788,6 +788,58 @@ TEST(Raster, RefinedSamplesWriteOnlyTheirPixels) {
   }
 }
 
+// Lines under a sparse refine mask (raster_line skips four steps at a time when no
+// pixel they can draw is sampled): a fan of aliased and smooth lines at every slope,
+// both directions, through several tiles; the mask holds every 13th pixel a line
+// draws and, for every 29th, the pixel beside it (smooth lines draw both).
+TEST(Raster, RefinedLinesDrawTheirSampledPixels) {
+  using namespace offsets;
+  Renderer r(2);
+  std::vector<ClipColour::Vertex> v;
+  std::vector<uint32_t> idx;
+  for (int k = 0; k < 48; ++k) {
+    const float a = 0.1309f * float(k) + 0.05f, x = 128.3f + 170.f * std::cos(a), y = 64.6f + 170.f * std::sin(a);
+    v.push_back(px(128.3f, 64.6f, W, H, -0.5f, 0.f, 1.f, 0.f));
+    v.push_back(px(x, y, W, H, 0.25f, 1.f, 0.f, 1.f));
+    idx.insert(idx.end(), {uint32_t(2 * k), uint32_t(2 * k + 1)});
+  }
+  const std::vector<std::array<int32_t, 2>> four = {{-64, -64}, {64, -64}, {-64, 64}, {64, 64}};
+  FrameOptions fo;
+  fo.sample_offsets = true;
+  const auto render = [&](Planes& p, const uint8_t* refine) {
+    Frame f;
+    f.begin(p.target(W, H), kClear, fo);
+    DrawState st;
+    f.draw_lines(r, LineColour{}, std::span(v), std::span(idx).subspan(0, 48), st);
+    st.smooth_lines = true;
+    f.draw_lines(r, LineColour{}, std::span(v), std::span(idx).subspan(48), st);
+    raster::SampleSums sums;
+    sums.refine = refine;
+    f.render_offsets(r, four, 0.5f, sums);
+  };
+  Planes full(W * H);
+  render(full, nullptr);
+  std::vector<uint8_t> refine(size_t(W) * H, 0);
+  int drawn = 0;
+  for (size_t i = 0; i < refine.size(); ++i)
+    if (full.rgbaf[4 * i + 3] > 0.f) {  // alpha: cleared to 0, lines draw 1
+      if (drawn % 13 == 0) refine[i] = 1;
+      if (drawn % 29 == 0 && i + 1 < refine.size()) refine[i + 1] = 1;
+      ++drawn;
+    }
+  ASSERT_GT(drawn, 2000);
+  Planes part(W * H, 0xDEADBEEFu, -7.f);
+  render(part, refine.data());
+  for (size_t i = 0; i < refine.size(); ++i) {
+    if (!refine[i]) {
+      ASSERT_EQ(part.rgba8[i], 0xDEADBEEFu) << i;
+      continue;
+    }
+    ASSERT_EQ(part.rgba8[i], full.rgba8[i]) << "pixel " << i % W << ", " << i / W;
+    for (int c = 0; c < 4; ++c) ASSERT_EQ(part.rgbaf[4 * i + c], full.rgbaf[4 * i + c]) << i;
+  }
+}
+
 TEST(Raster, RenderOffsetsRejectsBadInput) {
   using namespace offsets;
   Renderer r(1);

@@ -157,17 +157,27 @@ TEST(Quality, ShadingModesGiveTheSameImage) {
 TEST(Quality, RefineMaskIsTheSecondDifferenceTest) {
   uint32_t seed = 12345u;
   const auto rnd = [&] { return seed = seed * 1664525u + 1013904223u; };
-  for (const int w : {1, 2, 5, 6, 7, 13, 64, 67}) {
+  for (const int w : {1, 2, 5, 6, 7, 13, 64, 67})
+  for (const bool noisy : {true, false}) {
     const int h = 9, stride = w + 3;
     std::vector<uint32_t> img(size_t(stride) * h);
     for (auto& p : img) {
-      // small steps in each channel independently, with jumps in one channel at a
-      // time; alpha random (it must not count)
       const uint32_t v = rnd(), u = rnd();
-      p = (v & 0xFF000000u) | (v >> 4 & 7u) | (v >> 8 & 7u) << 8 | (v >> 12 & 7u) << 16;
-      if ((u >> 8 & 7u) == 0) p ^= 0xC0u << (8 * ((u >> 12) % 3));
+      if (noisy) {
+        // small steps in each channel independently, with jumps in one channel at a
+        // time; alpha random (it must not count)
+        p = (v & 0xFF000000u) | (v >> 4 & 7u) | (v >> 8 & 7u) << 8 | (v >> 12 & 7u) << 16;
+        if ((u >> 8 & 7u) == 0) p ^= 0xC0u << (8 * ((u >> 12) % 3));
+      } else {
+        // mostly flat (the vector path's quick test of eight pixels), with sparse
+        // steps of 1 to 4 or 200 in one channel, and random alpha here and there
+        // (decisions from the generator's high bits: its low bits have short periods)
+        p = 0x80808080u;
+        if ((u >> 28) == 0) p += ((u >> 27 & 1u) ? 200u : 1u + (u >> 25 & 3u)) << (8 * ((u >> 16) % 3));
+        if ((v >> 27) == 0) p ^= v << 8 & 0xFF000000u;
+      }
     }
-    for (const int t : {0, 4, 100, 510}) {
+    for (const int t : {0, 1, 2, 3, 4, 100, 510}) {
       std::vector<uint8_t> got(size_t(w) * h, 7);
       scenes::refine_mask(img.data(), w, h, stride, t, got.data());
       const auto at = [&](int x, int y, int c) {
@@ -181,7 +191,7 @@ TEST(Quality, RefineMaskIsTheSecondDifferenceTest) {
             for (const auto& d : {std::array<int, 2>{1, 0}, std::array<int, 2>{0, 1}, std::array<int, 2>{1, 1},
                                   std::array<int, 2>{1, -1}})
               m = std::max(m, std::abs(at(x - d[0], y - d[1], c) + at(x + d[0], y + d[1], c) - 2 * at(x, y, c)));
-          ASSERT_EQ(int(got[size_t(y) * w + x]), m > t ? 1 : 0) << "w " << w << " t " << t << " at " << x << "," << y;
+          ASSERT_EQ(int(got[size_t(y) * w + x]), m > t ? 1 : 0) << "w " << w << " t " << t << (noisy ? " noisy" : " flat") << " at " << x << "," << y;
         }
     }
   }

@@ -76,7 +76,28 @@ void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int t
         const __m256i vt = _mm256_set1_epi16(int16_t(t));
         // R, G, B lanes of each pixel (alpha's lanes never count)
         const __m256i rgb = _mm256_setr_epi16(-1, -1, -1, 0, -1, -1, -1, 0, -1, -1, -1, 0, -1, -1, -1, 0);
-        for (; x + 5 <= width; x += 4) {
+        // Eight pixels at once first: when the three rows around them (ten pixels
+        // each) all hold one colour, no second difference is above 0 (the exact test
+        // below decides the rest). Flat areas, much of an image, take this path.
+        const auto load8 = [](const uint32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); };
+        const auto flat8 = [&](int x) {
+          const __m256i c = _mm256_set1_epi32(int32_t(r1[x]));
+          __m256i e = _mm256_set1_epi8(-1);
+          for (const uint32_t* row : {r0, r1, r2})
+            e = _mm256_and_si256(e, _mm256_and_si256(_mm256_cmpeq_epi32(load8(row + x - 1), c),
+                                                     _mm256_cmpeq_epi32(load8(row + x + 1), c)));
+          return _mm256_testc_si256(e, _mm256_set1_epi8(-1)) != 0;
+        };
+        // after a miss, the next try 16 pixels on (shaded areas miss every time)
+        for (int next_try = x; x + 5 <= width; x += 4) {
+          if (x >= next_try && x + 9 <= width) {
+            if (flat8(x)) {
+              std::memset(o + x, 0, 8);
+              x += 4;
+              continue;
+            }
+            next_try = x + 16;
+          }
           const __m256i c2 = _mm256_slli_epi16(load(r1 + x), 1);
           const auto dev = [&](const uint32_t* a, const uint32_t* b) {
             return _mm256_abs_epi16(_mm256_sub_epi16(_mm256_add_epi16(load(a), load(b)), c2));

@@ -141,7 +141,21 @@ struct RefineTile {
     npackets = 0;
     const int w = std::min(kTileSize, width - x0), h = std::min(kTileSize, height - y0);
     const auto at = [&](int x, int y) { return x < w && y < h && image[size_t(y0 + y) * width + x0 + x] != 0; };
+    // whether row y of the tile has a sampled pixel, eight bytes at a time
+    const auto row_any = [&](int y) {
+      const uint8_t* p = image + size_t(y0 + y) * width + x0;
+      uint64_t m = 0;
+      int x = 0;
+      for (; x + 8 <= w; x += 8) {
+        uint64_t v;
+        std::memcpy(&v, p + x, 8);
+        m |= v;
+      }
+      for (; x < w; ++x) m |= p[x];
+      return m != 0;
+    };
     for (int y = 0; y < h; y += 2) {
+      if (!row_any(y) && (y + 1 >= h || !row_any(y + 1))) continue;  // most row pairs
       for (int x = 0; x < w; x += 4) {
         if (x + 4 <= w) {  // the common case: nothing to sample in the packet
           uint32_t a, b = 0;

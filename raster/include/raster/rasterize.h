@@ -527,7 +527,27 @@ void raster_line(const P& prog, const LineSetup<N>& line, const TileContext& tc)
     }
     if (kWrite && depth) tb.depth[idx] = z;
   };
+  const auto minor_at = [&](int i) {  // as in the loop below
+    const float s = std::clamp((float(i) + 0.5f - a0) / len, 0.f, 1.f);
+    return xmajor ? l.ya + s * dy : l.xa + s * dx;
+  };
   for (int i = i0; i <= i1; ++i) {
+    if (tc.refine && ((i - i0) & 3) == 0) {
+      // adaptive: four steps at a time skipped when no pixel they can draw is
+      // sampled. The minor coordinate m is monotonic in i, and a step draws rows
+      // (columns) floor(m) - 1 ... floor(m) + 1 at most (aliased or smooth).
+      const int ie = std::min(i + 3, i1);
+      const float ma = minor_at(i), mb = minor_at(ie);
+      const int m0 = xmajor ? tc.y0 : tc.x0, m1 = xmajor ? tc.y1 : tc.x1;
+      const int lo = std::max(static_cast<int>(std::floor(std::min(ma, mb))) - 1, m0);
+      const int hi = std::min(static_cast<int>(std::floor(std::max(ma, mb))) + 1, m1);
+      const bool any = lo <= hi && (xmajor ? tc.refine->any(i - tc.x0, lo - tc.y0, ie - tc.x0, hi - tc.y0)
+                                           : tc.refine->any(lo - tc.x0, i - tc.y0, hi - tc.x0, ie - tc.y0));
+      if (!any) {
+        i = ie;
+        continue;
+      }
+    }
     const float s = std::clamp((float(i) + 0.5f - a0) / len, 0.f, 1.f);  // line parameter
     const float minor = xmajor ? l.ya + s * dy : l.xa + s * dx;
     const int j = xmajor ? static_cast<int>(std::floor(minor)) : static_cast<int>(std::ceil(minor)) - 1;
