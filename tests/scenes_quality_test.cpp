@@ -151,6 +151,37 @@ TEST(Quality, ShadingModesGiveTheSameImage) {
   }
 }
 
+// The fast modes' sample pattern: one sample per cell of the n x n grid and per
+// column and row of width 1/(n*n), at those substrata's centres; n = 2 is the
+// rotated grid of 4x antialiasing hardware.
+TEST(Quality, RotatedGridIsOneSamplePerCellColumnAndRow) {
+  for (int n = 1; n <= 8; ++n) {
+    const auto g = scenes::rotated_grid(n);
+    ASSERT_EQ(g.size(), size_t(n) * n);
+    const int nn = n * n;
+    std::vector<int> cols(size_t(nn), 0), rows(size_t(nn), 0), cells(size_t(nn), 0);
+    for (const auto& o : g) {
+      const double cx = (double(o[0]) + 0.5) * nn - 0.5, cy = (double(o[1]) + 0.5) * nn - 0.5;  // substratum index
+      const int ix = int(std::lround(cx)), iy = int(std::lround(cy));
+      EXPECT_NEAR(cx, ix, 1e-4) << n;  // at a substratum's centre
+      EXPECT_NEAR(cy, iy, 1e-4) << n;
+      ASSERT_TRUE(ix >= 0 && ix < nn && iy >= 0 && iy < nn) << n;
+      ++cols[size_t(ix)], ++rows[size_t(iy)], ++cells[size_t(iy / n * n + ix / n)];
+    }
+    for (int i = 0; i < nn; ++i) {
+      EXPECT_EQ(cols[size_t(i)], 1) << "n " << n << " column " << i;
+      EXPECT_EQ(rows[size_t(i)], 1) << "n " << n << " row " << i;
+      EXPECT_EQ(cells[size_t(i)], 1) << "n " << n << " cell " << i;
+    }
+  }
+  const auto g = scenes::rotated_grid(2);
+  const std::array<std::array<float, 2>, 4> rgss = {{{-0.375f, -0.125f}, {0.125f, -0.375f}, {-0.125f, 0.375f}, {0.375f, 0.125f}}};
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(g[size_t(k)][0], rgss[size_t(k)][0]) << k;
+    EXPECT_EQ(g[size_t(k)][1], rgss[size_t(k)][1]) << k;
+  }
+}
+
 // refine_mask against the formula written out: |a + b - 2c| > threshold in R, G or B
 // along the row, column or a diagonal, edge pixels repeated; widths that exercise
 // the vector body, its tail and the scalar path, a row stride wider than the image.

@@ -119,6 +119,16 @@ void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int t
   });
 }
 
+std::vector<std::array<float, 2>> rotated_grid(int n) {
+  std::vector<std::array<float, 2>> g;
+  const float nn = float(n) * float(n);
+  for (int k = 0; k < n * n; ++k) {
+    const int a = k % n, b = k / n;
+    g.push_back({(float(a * n + b) + 0.5f) / nn - 0.5f, (float(b * n + n - 1 - a) + 0.5f) / nn - 0.5f});
+  }
+  return g;
+}
+
 bool valid_spp(int n) {
   if (n < 1 || n > 4096) return false;
   const int r = int(std::lround(std::sqrt(double(n))));
@@ -141,7 +151,8 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
     return;
   }
   const int n = int(std::lround(std::sqrt(double(q.spp))));
-  // Fixed-seed jitter inside each cell (a 32-bit LCG: the same on every platform).
+  // The reference's jitter inside each cell: a fixed-seed 32-bit LCG (the same on
+  // every platform).
   uint32_t seed = 0x9E3779B9u;
   auto next = [&seed] {
     seed = seed * 1664525u + 1013904223u;
@@ -162,30 +173,12 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
     r.arena().execute([&] {
       refine_mask(target.rgba8, target.width, target.height, target.rgba8_stride(), q.adaptive_threshold, refine.data());
     });
-    std::vector<std::array<int32_t, 2>> offsets(size_t(q.spp));
     const auto step = [](float v) {  // pixels -> sub-pixel steps inside the pixel
       return std::clamp(int32_t(std::lround(v * float(raster::kSubPixel))), -raster::kSubPixel / 2,
                         raster::kSubPixel / 2 - 1);
     };
-    // Multi-jittered (Chiu, Shirley and Wang 1994): one sample per cell of the n x n
-    // grid and also one per each of the n*n columns and rows of width 1/(n*n), so a
-    // near-horizontal or near-vertical edge or line (most of the helpers) is cut at
-    // n*n positions, not n. Sample (i, j): x substratum px[i][j], y substratum
-    // py[j][i], both permutations from the fixed-seed generator.
-    std::vector<int> px(size_t(n) * n), py(size_t(n) * n);
-    for (auto* perm : {&px, &py})
-      for (int a = 0; a < n; ++a) {
-        int* p = perm->data() + size_t(a) * n;
-        for (int b = 0; b < n; ++b) p[b] = b;
-        for (int b = n - 1; b > 0; --b) std::swap(p[b], p[std::min(b, int(next() * float(b + 1)))]);
-      }
-    for (int k = 0; k < q.spp; ++k) {
-      const int i = k % n, j = k / n;
-      const float nn = float(n) * float(n);
-      const float jx = (float(i * n + px[size_t(i) * n + j]) + next()) / nn - 0.5f;
-      const float jy = (float(j * n + py[size_t(j) * n + i]) + next()) / nn - 0.5f;
-      offsets[size_t(k)] = {step(jx), step(jy)};
-    }
+    std::vector<std::array<int32_t, 2>> offsets;
+    for (const auto& o : rotated_grid(n)) offsets.push_back({step(o[0]), step(o[1])});
     raster::SampleSums s;
     s.refine = refine.data();
     frame.render_offsets(r, offsets, 1.f / float(n), s);
@@ -204,12 +197,17 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
   while (frames.size() < size_t(std::min(q.spp, kBatch))) frames.push_back(std::make_unique<raster::Frame>());
   if (q.spp > kBatch) sums.resize(size_t(out.width) * out.height * 4);
   std::vector<raster::Frame*> batch;
+  const std::vector<std::array<float, 2>> grid = rotated_grid(n);
   rs.frame.derivative_scale = 1.f / float(n);
   rs.frame.float_colour = true;  // the samples are averaged in float
   for (int k = 0; k < q.spp; ++k) {
     const int i = k % n, j = k / n;
-    rs.jitter_x = (float(i) + next()) / float(n) - 0.5f;
-    rs.jitter_y = (float(j) + next()) / float(n) - 0.5f;
+    if (q.reference) {  // stratified jitter: converges to the pixel's integral
+      rs.jitter_x = (float(i) + next()) / float(n) - 0.5f;
+      rs.jitter_y = (float(j) + next()) / float(n) - 0.5f;
+    } else {
+      rs.jitter_x = grid[size_t(k)][0], rs.jitter_y = grid[size_t(k)][1];
+    }
     rs.same_frame = k > 0;
     scene.set_render_settings(rs);
     raster::Frame* f = frames[batch.size()].get();

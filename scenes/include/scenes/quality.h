@@ -1,16 +1,19 @@
 // quality.h: supersampling and the reference renderer, around any scene.
 //
 // A frame with N = n*n samples per pixel is n*n renders of the scene, each with
-// the sample positions moved by a stratified offset (one jittered point per cell
-// of an n x n grid over the pixel, the same offsets for every pixel, from a fixed
-// seed), whose float colours are averaged: a box filter over the pixel. Texture
-// derivatives are scaled by 1/n so filters match the sample spacing. The
+// the sample positions moved by an offset, the same for every pixel, whose float
+// colours are averaged: a box filter over the pixel. The fast modes take the
+// offsets of rotated_grid(n); the reference takes one jittered point per cell of an
+// n x n grid (stratified, from a fixed seed: it converges to the pixel's integral).
+// Texture derivatives are scaled by 1/n so filters match the sample spacing. The
 // reference quality shades every sample through the programs' double-precision
 // scalar instance (exact powers and normalizations, per-sample filtering).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 #include "scenes/output.h"
 #include "scenes/scene.h"
@@ -29,6 +32,16 @@ struct QualitySettings {
   /// Called after each batch of samples with (samples done, spp), if set.
   std::function<void(int, int)> progress;
 };
+
+/// The n*n sample offsets of the fast supersampling modes, in pixels from the pixel
+/// centre: an n x n grid rotated so that every column and every row of width
+/// 1/(n*n) holds one sample (n = 2: the rotated-grid pattern of 4x antialiasing
+/// hardware). Sample k = a + n b lies in cell (a, b) of the n x n grid, at the
+/// centre of column a n + b and of row b n + n - 1 - a. Its fixed points at the
+/// substrata's centres leave less error than jittered ones at 4 to 16 samples
+/// (measured: README, time against error): edges near an axis are cut at n*n
+/// evenly spaced positions, and smooth shading is integrated by the midpoint rule.
+std::vector<std::array<float, 2>> rotated_grid(int n);
 
 /// The pixels adaptive supersampling samples: out[y * width + x] = 1 when the
 /// RGBA8 image (rows `stride` pixels apart) bends at (x, y) by more than `threshold`:
