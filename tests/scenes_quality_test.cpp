@@ -208,9 +208,18 @@ TEST(Quality, RefineMaskIsTheSecondDifferenceTest) {
         if ((v >> 27) == 0) p ^= v << 8 & 0xFF000000u;
       }
     }
+    for (const int block : {0, 3, 4, 8})
     for (const int t : {0, 1, 2, 3, 4, 100, 510}) {
+      // the squares of the image that hold one colour (block 0: none given)
+      const int bxs = block ? (w + block - 1) / block : 0, bys = block ? (h + block - 1) / block : 0;
+      std::vector<uint8_t> uniform(size_t(bxs) * bys, 1);
+      for (int y = 0; y < h && block; ++y)
+        for (int x = 0; x < w; ++x)
+          if (img[size_t(y) * stride + x] != img[size_t(y / block * block) * stride + x / block * block])
+            uniform[size_t(y / block) * bxs + x / block] = 0;
+      if (block && !noisy && w > 2 * block) ASSERT_GT(std::count(uniform.begin(), uniform.end(), 1), 1) << w;
       std::vector<uint8_t> got(size_t(w) * h, 7);
-      scenes::refine_mask(img.data(), w, h, stride, t, got.data());
+      scenes::refine_mask(img.data(), w, h, stride, t, got.data(), block ? uniform.data() : nullptr, block);
       const auto at = [&](int x, int y, int c) {
         x = std::clamp(x, 0, w - 1), y = std::clamp(y, 0, h - 1);
         return int(img[size_t(y) * stride + x] >> (8 * c) & 0xFFu);
@@ -222,7 +231,7 @@ TEST(Quality, RefineMaskIsTheSecondDifferenceTest) {
             for (const auto& d : {std::array<int, 2>{1, 0}, std::array<int, 2>{0, 1}, std::array<int, 2>{1, 1},
                                   std::array<int, 2>{1, -1}})
               m = std::max(m, std::abs(at(x - d[0], y - d[1], c) + at(x + d[0], y + d[1], c) - 2 * at(x, y, c)));
-          ASSERT_EQ(int(got[size_t(y) * w + x]), m > t ? 1 : 0) << "w " << w << " t " << t << (noisy ? " noisy" : " flat") << " at " << x << "," << y;
+          ASSERT_EQ(int(got[size_t(y) * w + x]), m > t ? 1 : 0) << "w " << w << " t " << t << " block " << block << (noisy ? " noisy" : " flat") << " at " << x << "," << y;
         }
     }
   }

@@ -55,66 +55,92 @@ const std::array<uint32_t, 16> kFlagBytes = [] {
 #endif
 }  // namespace
 
-void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int threshold, uint8_t* out) {
+void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int threshold, uint8_t* out,
+                 const uint8_t* uniform, int block) {
   const int t = std::clamp(threshold, 0, 510);
   const Clamped im{rgba8, width, height, stride};
+  // out[y * width + x] for x in [xb, xe)
+  const auto row = [&](int y, int xb, int xe) {
+    uint8_t* o = out + size_t(y) * width;
+    int x = xb;
+#if defined(__AVX2__)
+    if (y > 0 && y + 1 < height && width >= 6) {
+      for (; x < std::max(xb, 1); ++x) o[x] = curvature(im, x, y) > t;
+      // four pixels (16 channels in 16-bit lanes) at a time
+      const uint32_t* r0 = rgba8 + size_t(y - 1) * stride;
+      const uint32_t* r1 = r0 + stride;
+      const uint32_t* r2 = r1 + stride;
+      const auto load = [](const uint32_t* p) {
+        return _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+      };
+      const __m256i vt = _mm256_set1_epi16(int16_t(t));
+      // R, G, B lanes of each pixel (alpha's lanes never count)
+      const __m256i rgb = _mm256_setr_epi16(-1, -1, -1, 0, -1, -1, -1, 0, -1, -1, -1, 0, -1, -1, -1, 0);
+      // Eight pixels at once first: when the three rows around them (ten pixels
+      // each) all hold one colour, no second difference is above 0 (the exact test
+      // below decides the rest). Flat areas, much of an image, take this path.
+      const auto load8 = [](const uint32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); };
+      const auto flat8 = [&](int x) {
+        const __m256i c = _mm256_set1_epi32(int32_t(r1[x]));
+        __m256i e = _mm256_set1_epi8(-1);
+        for (const uint32_t* row : {r0, r1, r2})
+          e = _mm256_and_si256(e, _mm256_and_si256(_mm256_cmpeq_epi32(load8(row + x - 1), c),
+                                                   _mm256_cmpeq_epi32(load8(row + x + 1), c)));
+        return _mm256_testc_si256(e, _mm256_set1_epi8(-1)) != 0;
+      };
+      // After a miss, the next try 16 pixels on (shaded areas miss every time). The
+      // last group may write up to 3 pixels past xe: their true values, as the
+      // next segment's or a uniform square's (0) would be.
+      for (int next_try = x; x < xe && x + 5 <= width; x += 4) {
+        if (x >= next_try && x + 8 <= xe && x + 9 <= width) {
+          if (flat8(x)) {
+            std::memset(o + x, 0, 8);
+            x += 4;
+            continue;
+          }
+          next_try = x + 16;
+        }
+        const __m256i c2 = _mm256_slli_epi16(load(r1 + x), 1);
+        const auto dev = [&](const uint32_t* a, const uint32_t* b) {
+          return _mm256_abs_epi16(_mm256_sub_epi16(_mm256_add_epi16(load(a), load(b)), c2));
+        };
+        __m256i m = dev(r1 + x - 1, r1 + x + 1);
+        m = _mm256_max_epi16(m, dev(r0 + x, r2 + x));
+        m = _mm256_max_epi16(m, dev(r0 + x - 1, r2 + x + 1));
+        m = _mm256_max_epi16(m, dev(r0 + x + 1, r2 + x - 1));
+        const __m256i over = _mm256_and_si256(_mm256_cmpgt_epi16(m, vt), rgb);
+        // one bit per pixel: any of its four 16-bit lanes set
+        const __m256i ne = _mm256_xor_si256(_mm256_cmpeq_epi64(over, _mm256_setzero_si256()), _mm256_set1_epi8(-1));
+        const int bits = _mm256_movemask_pd(_mm256_castsi256_pd(ne));
+        std::memcpy(o + x, &kFlagBytes[size_t(bits)], 4);
+      }
+    }
+#endif
+    for (; x < xe; ++x) o[x] = curvature(im, x, y) > t;
+  };
+  const bool blocks = uniform && block > 0;
+  const int bxs = blocks ? (width + block - 1) / block : 0;
   tbb::parallel_for(tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rg) {
     for (int y = rg.begin(); y < rg.end(); ++y) {
-      uint8_t* o = out + size_t(y) * width;
-      int x = 0;
-#if defined(__AVX2__)
-      if (y > 0 && y + 1 < height && width >= 6) {
-        o[0] = curvature(im, 0, y) > t;
-        x = 1;
-        // four pixels (16 channels in 16-bit lanes) at a time
-        const uint32_t* r0 = rgba8 + size_t(y - 1) * stride;
-        const uint32_t* r1 = r0 + stride;
-        const uint32_t* r2 = r1 + stride;
-        const auto load = [](const uint32_t* p) {
-          return _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
-        };
-        const __m256i vt = _mm256_set1_epi16(int16_t(t));
-        // R, G, B lanes of each pixel (alpha's lanes never count)
-        const __m256i rgb = _mm256_setr_epi16(-1, -1, -1, 0, -1, -1, -1, 0, -1, -1, -1, 0, -1, -1, -1, 0);
-        // Eight pixels at once first: when the three rows around them (ten pixels
-        // each) all hold one colour, no second difference is above 0 (the exact test
-        // below decides the rest). Flat areas, much of an image, take this path.
-        const auto load8 = [](const uint32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); };
-        const auto flat8 = [&](int x) {
-          const __m256i c = _mm256_set1_epi32(int32_t(r1[x]));
-          __m256i e = _mm256_set1_epi8(-1);
-          for (const uint32_t* row : {r0, r1, r2})
-            e = _mm256_and_si256(e, _mm256_and_si256(_mm256_cmpeq_epi32(load8(row + x - 1), c),
-                                                     _mm256_cmpeq_epi32(load8(row + x + 1), c)));
-          return _mm256_testc_si256(e, _mm256_set1_epi8(-1)) != 0;
-        };
-        // after a miss, the next try 16 pixels on (shaded areas miss every time)
-        for (int next_try = x; x + 5 <= width; x += 4) {
-          if (x >= next_try && x + 9 <= width) {
-            if (flat8(x)) {
-              std::memset(o + x, 0, 8);
-              x += 4;
-              continue;
-            }
-            next_try = x + 16;
-          }
-          const __m256i c2 = _mm256_slli_epi16(load(r1 + x), 1);
-          const auto dev = [&](const uint32_t* a, const uint32_t* b) {
-            return _mm256_abs_epi16(_mm256_sub_epi16(_mm256_add_epi16(load(a), load(b)), c2));
-          };
-          __m256i m = dev(r1 + x - 1, r1 + x + 1);
-          m = _mm256_max_epi16(m, dev(r0 + x, r2 + x));
-          m = _mm256_max_epi16(m, dev(r0 + x - 1, r2 + x + 1));
-          m = _mm256_max_epi16(m, dev(r0 + x + 1, r2 + x - 1));
-          const __m256i over = _mm256_and_si256(_mm256_cmpgt_epi16(m, vt), rgb);
-          // one bit per pixel: any of its four 16-bit lanes set
-          const __m256i ne = _mm256_xor_si256(_mm256_cmpeq_epi64(over, _mm256_setzero_si256()), _mm256_set1_epi8(-1));
-          const int bits = _mm256_movemask_pd(_mm256_castsi256_pd(ne));
-          std::memcpy(o + x, &kFlagBytes[size_t(bits)], 4);
-        }
+      // all of y's neighbours in its row of blocks (the border repeats the edge)
+      const bool y_inner = blocks && (y == 0 || (y - 1) / block == y / block) &&
+                           (y + 1 == height || (y + 1) / block == y / block);
+      if (!y_inner) {
+        row(y, 0, width);
+        continue;
       }
-#endif
-      for (; x < width; ++x) o[x] = curvature(im, x, y) > t;
+      // inside a uniform block every neighbour has the pixel's colour: 0; the runs
+      // of other blocks, and the uniform blocks' first and last columns, computed
+      int from = 0;
+      for (int bx = 0; bx < bxs; ++bx) {
+        if (!uniform[size_t(y / block) * bxs + bx]) continue;
+        const int sx = bx * block, ex = std::min(width, sx + block);
+        const int ix = sx + (sx > 0 ? 1 : 0), iex = ex - (ex < width ? 1 : 0);
+        row(y, from, ix);
+        std::memset(out + size_t(y) * width + ix, 0, size_t(iex - ix));
+        from = iex;
+      }
+      row(y, from, width);
     }
   });
 }
@@ -170,8 +196,12 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
     scene.record(r, frame, target, t);
     frame.render(r);
     refine.resize(size_t(out.width) * out.height);
+    // the tiles no primitive touched hold the clear colour: the mask skips them
+    std::vector<uint8_t> uniform(size_t(frame.tiles()));
+    for (int i = 0; i < frame.tiles(); ++i) uniform[size_t(i)] = !frame.touched(i);
     r.arena().execute([&] {
-      refine_mask(target.rgba8, target.width, target.height, target.rgba8_stride(), q.adaptive_threshold, refine.data());
+      refine_mask(target.rgba8, target.width, target.height, target.rgba8_stride(), q.adaptive_threshold, refine.data(),
+                  uniform.data(), raster::kTileSize);
     });
     const auto step = [](float v) {  // pixels -> sub-pixel steps inside the pixel
       return std::clamp(int32_t(std::lround(v * float(raster::kSubPixel))), -raster::kSubPixel / 2,

@@ -136,9 +136,8 @@ struct RefineTile {
   /// From width*height bytes (nonzero: sampled), for the tile at (x0, y0) of an image
   /// of the given size; false when no pixel of the tile is sampled.
   bool build(const uint8_t* image, int width, int height, int x0, int y0) {
-    std::memset(pixel, 0, sizeof pixel);
-    std::memset(rows4, 0, sizeof rows4);
     npackets = 0;
+    std::memset(rows4, 0, sizeof rows4);
     const int w = std::min(kTileSize, width - x0), h = std::min(kTileSize, height - y0);
     const auto at = [&](int x, int y) { return x < w && y < h && image[size_t(y0 + y) * width + x0 + x] != 0; };
     // whether row y of the tile has a sampled pixel, eight bytes at a time
@@ -154,6 +153,11 @@ struct RefineTile {
       for (; x < w; ++x) m |= p[x];
       return m != 0;
     };
+    // most tiles have no sampled pixel: all rows first, their loads independent
+    bool any = false;
+    for (int y = 0; y < h; ++y) any |= row_any(y);
+    if (!any) return false;  // (pixel[] left as it was: such a tile is not rendered)
+    std::memset(pixel, 0, sizeof pixel);
     for (int y = 0; y < h; y += 2) {
       if (!row_any(y) && (y + 1 >= h || !row_any(y + 1))) continue;  // most row pairs
       for (int x = 0; x < w; x += 4) {

@@ -463,6 +463,13 @@ class Frame {
   /// untouched) when no primitive touches the tile, which then holds the clear values.
   /// s: which pixels are drawn and where they are sampled (default: all, at the centres).
   bool shade_tile(int tile, TileBuffers& tb, DeferredTile& ds, const TileSample& s = {}) const;
+  /// Whether a primitive of this frame touches the tile (by its binning box); a tile
+  /// none touches is rendered as the clear values, every pixel alike.
+  bool touched(int tile) const {
+    for (size_t i = 0; i < used_; ++i)
+      if (draws_[i]->touches(tile)) return true;
+    return false;
+  }
   const ClearValues& clear_values() const { return clear_; }
   /// Whether the tiles shade float colours (an rgba32f target or FrameOptions::float_colour).
   bool float_colour() const { return target_.rgba32f != nullptr || options_.float_colour; }

@@ -50,7 +50,12 @@ std::vector<std::array<float, 2>> rotated_grid(int n);
 /// the image's border); else 0. The box filter of a pixel equals its centre sample
 /// where the image is linear across it (a ramp, a magnified bilinear texture) and
 /// differs where it bends or jumps: edges, lines, band boundaries, minified detail.
-void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int threshold, uint8_t* out);
+/// uniform (optional): one byte per block x block square of the image, row by row
+/// ((width + block - 1) / block per row), nonzero when every pixel of that square
+/// has one colour (e.g. a tile no primitive touched); their pixels whose
+/// neighbours all lie in the square are then 0 without reading the image.
+void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int threshold, uint8_t* out,
+                 const uint8_t* uniform = nullptr, int block = 0);
 
 /// Whether n is a perfect square >= 1 (valid spp).
 bool valid_spp(int n);
