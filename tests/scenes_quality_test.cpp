@@ -208,7 +208,7 @@ TEST(Quality, RefineMaskIsTheSecondDifferenceTest) {
         if ((v >> 27) == 0) p ^= v << 8 & 0xFF000000u;
       }
     }
-    for (const int block : {0, 3, 4, 8})
+    for (const int block : {0, 1, 2, 3, 4, 8})
     for (const int t : {0, 1, 2, 3, 4, 100, 510}) {
       // the squares of the image that hold one colour (block 0: none given)
       const int bxs = block ? (w + block - 1) / block : 0, bys = block ? (h + block - 1) / block : 0;
@@ -217,7 +217,9 @@ TEST(Quality, RefineMaskIsTheSecondDifferenceTest) {
         for (int x = 0; x < w; ++x)
           if (img[size_t(y) * stride + x] != img[size_t(y / block * block) * stride + x / block * block])
             uniform[size_t(y / block) * bxs + x / block] = 0;
-      if (block && !noisy && w > 2 * block) ASSERT_GT(std::count(uniform.begin(), uniform.end(), 1), 1) << w;
+      if (block && !noisy && w > 2 * block) {
+        ASSERT_GT(std::count(uniform.begin(), uniform.end(), 1), 1) << w;
+      }
       std::vector<uint8_t> got(size_t(w) * h, 7);
       scenes::refine_mask(img.data(), w, h, stride, t, got.data(), block ? uniform.data() : nullptr, block);
       const auto at = [&](int x, int y, int c) {

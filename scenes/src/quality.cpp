@@ -136,6 +136,7 @@ void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int t
         if (!uniform[size_t(y / block) * bxs + bx]) continue;
         const int sx = bx * block, ex = std::min(width, sx + block);
         const int ix = sx + (sx > 0 ? 1 : 0), iex = ex - (ex < width ? 1 : 0);
+        if (iex <= ix) continue;  // no inner column (squares of 1 or 2 pixels)
         row(y, from, ix);
         std::memset(out + size_t(y) * width + ix, 0, size_t(iex - ix));
         from = iex;
