@@ -123,6 +123,14 @@ inline const vfloat& lane_dy() {
   }();
   return v;
 }
+inline const vint& lane_index() {  // 0, 1, ..., kLanes - 1
+  static const vint v = [] {
+    alignas(64) int32_t a[kLanes];
+    for (int i = 0; i < kLanes; ++i) a[i] = i;
+    return vint::load_aligned(a);
+  }();
+  return v;
+}
 inline const vint& lane_dxi() {
   static const vint v = [] {
     alignas(64) int32_t a[kLanes];
@@ -169,16 +177,12 @@ inline LanePlanes<N> broadcast_planes(const TriSetup<N>& t) {
   return p;
 }
 
-/// Interpolates, shades and writes the colour of the lanes in `cover` of the 4x2
-/// packet at tile-relative (px, py).
-template <class P, int N, bool kFloat, bool kRef>
-[[gnu::always_inline]] inline void shade_lanes(const P& prog, const LanePlanes<N>& pl, const TileContext& tc, int px, int py, vmask cover) {
+/// Interpolates and shades the lanes in `cover` at (fx, fy), each lane's pixel
+/// position relative to its triangle's plane origin; returns their colours.
+template <class P, int N, bool kRef>
+[[gnu::always_inline]] inline auto shade_at(const P& prog, const LanePlanes<N>& pl, const TileContext& tc,
+                                            const vfloat& fx, const vfloat& fy, vmask cover) {
   constexpr int K = P::kDerivatives;
-  TileBuffers& tb = *tc.tb;
-  const int idx = tile_index(px, py);
-  const vfloat fx = vfloat(float(tc.x0 + px) + tc.cx()) + lane_dx() - pl.x0;
-  const vfloat fy = vfloat(float(tc.y0 + py) + tc.cy()) + lane_dy() - pl.y0;
-
   // Perspective-correct varyings and their exact screen derivatives:
   // v = P / Q with P, Q affine, so dv/dx = (P_x - v Q_x) / Q.
   const vfloat q = xsimd::fma(pl.w[2], fy, xsimd::fma(pl.w[1], fx, pl.w[0]));
@@ -191,9 +195,20 @@ template <class P, int N, bool kFloat, bool kRef>
     dvdx[i] = xsimd::fnma(v[i], pl.w[1], pl.v[i][1]) * dscale;
     dvdy[i] = xsimd::fnma(v[i], pl.w[2], pl.v[i][2]) * dscale;
   }
-
   auto c = call_fragment(prog, v, dvdx, dvdy, cover);
   if constexpr (kRef) shade_lanes_double<P, N, K>(prog, v, dvdx, dvdy, cover, c);
+  return c;
+}
+
+/// Interpolates, shades and writes the colour of the lanes in `cover` of the 4x2
+/// packet at tile-relative (px, py).
+template <class P, int N, bool kFloat, bool kRef>
+[[gnu::always_inline]] inline void shade_lanes(const P& prog, const LanePlanes<N>& pl, const TileContext& tc, int px, int py, vmask cover) {
+  TileBuffers& tb = *tc.tb;
+  const int idx = tile_index(px, py);
+  const vfloat fx = vfloat(float(tc.x0 + px) + tc.cx()) + lane_dx() - pl.x0;
+  const vfloat fy = vfloat(float(tc.y0 + py) + tc.cy()) + lane_dy() - pl.y0;
+  auto c = shade_at<P, N, kRef>(prog, pl, tc, fx, fy, cover);
 
   // Write under the mask.
   const vimask icover = xsimd::bool_cast(cover);
@@ -296,11 +311,51 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
     }
     shade_lanes<P, N, kFloat, kRef>(prog, pl, tc, px, py, xsimd::bool_cast(mine));
   };
-  if (tc.refine) {  // only the packets with a drawn pixel
+  if (tc.refine) {
+    // Adaptive: only the refined packets, about half of whose lanes are drawn. This
+    // draw's pixels there are packed eight at a time into full packets, each lane
+    // with its own pixel, and shaded with shade_lanes' arithmetic per lane (the
+    // same bits), then scattered back.
+    alignas(64) int32_t off[kLanes], pix[kLanes];
+    alignas(64) float bx[kLanes], by[kLanes], dx[kLanes], dy[kLanes];
+    int n = 0;
+    const auto flush = [&] {
+      for (int l = n; l < kLanes; ++l)  // idle lanes repeat the first (masked off)
+        off[l] = off[0], pix[l] = pix[0], bx[l] = bx[0], by[l] = by[0], dx[l] = dx[0], dy[l] = dy[0];
+      const vint vo = vint::load_aligned(off);
+      LanePlanes<N> pl;
+      pl.x0 = gather(attrs, vo), pl.y0 = gather(attrs + 1, vo);
+      for (int k = 0; k < 3; ++k) pl.w[k] = gather(attrs + 2 + k, vo);
+      for (int i = 0; i < N; ++i)
+        for (int k = 0; k < 3; ++k) pl.v[i][k] = gather(attrs + 5 + 3 * i + k, vo);
+      const vfloat fx = vfloat::load_aligned(bx) + vfloat::load_aligned(dx) - pl.x0;
+      const vfloat fy = vfloat::load_aligned(by) + vfloat::load_aligned(dy) - pl.y0;
+      const vmask cover = xsimd::bool_cast(lane_index() < vint(n));
+      auto c = shade_at<P, N, kRef>(prog, pl, tc, fx, fy, cover);
+      alignas(64) uint32_t c8[kLanes];
+      xsimd::bitwise_cast<vuint>(pack_rgba8(c.r, c.g, c.b, c.a)).store_aligned(c8);
+      alignas(64) float cf[4][kLanes];
+      if constexpr (kFloat) c.r.store_aligned(cf[0]), c.g.store_aligned(cf[1]), c.b.store_aligned(cf[2]), c.a.store_aligned(cf[3]);
+      for (int l = 0; l < n; ++l) {
+        tc.tb->colour8[pix[l]] = c8[l];
+        if constexpr (kFloat)
+          for (int k = 0; k < 4; ++k) tc.tb->colourf[k][pix[l]] = cf[k][l];
+      }
+      n = 0;
+    };
     for (int p = 0; p < tc.refine->npackets; ++p) {
-      const TilePixel o = packet_origin(tc.refine->packets[p]);
-      packet(o.x, o.y);
+      const int i0 = tc.refine->packets[p];
+      const TilePixel o = packet_origin(i0);
+      const float px = float(tc.x0 + o.x) + tc.cx(), py = float(tc.y0 + o.y) + tc.cy();
+      const int32_t* vis = tc.tb->vis + i0;
+      for (int l = 0; l < kLanes; ++l) {
+        if (vis[l] < first || vis[l] >= end) continue;
+        off[n] = (vis[l] - first) * S, pix[n] = i0 + l;
+        bx[n] = px, by[n] = py, dx[n] = float(kLaneX[l]), dy[n] = float(kLaneY[l]);
+        if (++n == kLanes) flush();
+      }
     }
+    if (n > 0) flush();
     return;
   }
   const int w = tc.x1 - tc.x0 + 1, h = tc.y1 - tc.y0 + 1;
