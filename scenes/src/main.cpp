@@ -146,8 +146,8 @@ int main(int argc, char** argv) {
                  "seed: the lab's renderer (1 sample at the pixel centre, SIMD shading); reference: "
                  "double-precision scalar shading of --spp samples per pixel (default 64)")
       ->capture_default_str();
-  app.add_option("--spp", o.spp, "Samples per pixel, a square (1, 4, 16, 64, ...), box-filtered (default 1, "
-                                  "reference 64)");
+  app.add_option("--spp", o.spp, "Samples per pixel, a square (1, 4, 9, 16, ...), box-filtered: a rotated grid "
+                                  "(reference: stratified jitter); default 1, reference 64");
   app.add_flag("--adaptive", o.adaptive,
                "Adaptive supersampling: render 1 sample per pixel, then --spp samples only where that image bends "
                "(|a + b - 2c| > --adaptive-threshold in R, G or B along a row, column or diagonal: edges, lines, "
