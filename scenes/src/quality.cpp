@@ -178,13 +178,6 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
     return;
   }
   const int n = int(std::lround(std::sqrt(double(q.spp))));
-  // The reference's jitter inside each cell: a fixed-seed 32-bit LCG (the same on
-  // every platform).
-  uint32_t seed = 0x9E3779B9u;
-  auto next = [&seed] {
-    seed = seed * 1664525u + 1013904223u;
-    return float(seed >> 8) * (1.f / 16777216.f);
-  };
   if (q.adaptive) {
     // One frame recorded with conservative boxes; its pixel centres give the 1-sample
     // image, then the pixels where that image bends (refine_mask) are sampled at n x n
@@ -229,6 +222,13 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
   if (q.spp > kBatch) sums.resize(size_t(out.width) * out.height * 4);
   std::vector<raster::Frame*> batch;
   const std::vector<std::array<float, 2>> grid = rotated_grid(n);
+  // The reference's jitter inside each cell: a fixed-seed 32-bit LCG (the same on
+  // every platform).
+  uint32_t seed = 0x9E3779B9u;
+  auto next = [&seed] {
+    seed = seed * 1664525u + 1013904223u;
+    return float(seed >> 8) * (1.f / 16777216.f);
+  };
   rs.frame.derivative_scale = 1.f / float(n);
   rs.frame.float_colour = true;  // the samples are averaged in float
   for (int k = 0; k < q.spp; ++k) {

@@ -153,13 +153,15 @@ struct RefineTile {
       for (; x < w; ++x) m |= p[x];
       return m != 0;
     };
-    // most tiles have no sampled pixel: all rows first, their loads independent
-    bool any = false;
-    for (int y = 0; y < h; ++y) any |= row_any(y);
-    if (!any) return false;  // (pixel[] left as it was: such a tile is not rendered)
+    // most tiles have no sampled pixel: all rows first, their loads independent;
+    // bit y: row y has one
+    static_assert(kTileSize <= 64, "one bit per row");
+    uint64_t rows = 0;
+    for (int y = 0; y < h; ++y) rows |= uint64_t(row_any(y)) << y;
+    if (!rows) return false;  // (pixel[] left as it was: such a tile is not rendered)
     std::memset(pixel, 0, sizeof pixel);
     for (int y = 0; y < h; y += 2) {
-      if (!row_any(y) && (y + 1 >= h || !row_any(y + 1))) continue;  // most row pairs
+      if (!(rows >> y & 3u)) continue;  // most row pairs
       for (int x = 0; x < w; x += 4) {
         if (x + 4 <= w) {  // the common case: nothing to sample in the packet
           uint32_t a, b = 0;

@@ -168,6 +168,18 @@ inline void store_attrs(const TriSetup<N>& t, float* a) {
   for (int i = 0; i < N; ++i) a[5 + 3 * i] = t.v[i].q0, a[6 + 3 * i] = t.v[i].qx, a[7 + 3 * i] = t.v[i].qy;
 }
 
+/// The planes of each lane's triangle from the deferred attribute buffer, lane l's
+/// at attrs + off[l] (store_attrs' layout).
+template <int N>
+inline LanePlanes<N> gather_planes(const float* attrs, const vint& off) {
+  LanePlanes<N> p;
+  p.x0 = gather(attrs, off), p.y0 = gather(attrs + 1, off);
+  for (int k = 0; k < 3; ++k) p.w[k] = gather(attrs + 2 + k, off);
+  for (int i = 0; i < N; ++i)
+    for (int k = 0; k < 3; ++k) p.v[i][k] = gather(attrs + 5 + 3 * i + k, off);
+  return p;
+}
+
 template <int N>
 inline LanePlanes<N> broadcast_planes(const TriSetup<N>& t) {
   LanePlanes<N> p;
@@ -289,8 +301,6 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
   constexpr int S = kAttrStride<N>;
   const auto packet = [&](int px, int py) {
     const vint id = vint::load_aligned(tc.tb->vis + tile_index(px, py));
-    // adaptive (TileContext::refine): only refined packets come here, cleared whole,
-    // and the visibility pass drew only refined pixels
     const vimask mine = (id >= vint(first)) && (id < vint(end));
     if (xsimd::none(mine)) return;
     const vint local = xsimd::select(mine, id - vint(first), vint(0));
@@ -303,11 +313,7 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
       for (int i = 0; i < N; ++i)
         for (int k = 0; k < 3; ++k) pl.v[i][k] = vfloat(a[5 + 3 * i + k]);
     } else {
-      const vint off = local * vint(S);
-      pl.x0 = gather(attrs, off), pl.y0 = gather(attrs + 1, off);
-      for (int k = 0; k < 3; ++k) pl.w[k] = gather(attrs + 2 + k, off);
-      for (int i = 0; i < N; ++i)
-        for (int k = 0; k < 3; ++k) pl.v[i][k] = gather(attrs + 5 + 3 * i + k, off);
+      pl = gather_planes<N>(attrs, local * vint(S));
     }
     shade_lanes<P, N, kFloat, kRef>(prog, pl, tc, px, py, xsimd::bool_cast(mine));
   };
@@ -322,12 +328,7 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
     const auto flush = [&] {
       for (int l = n; l < kLanes; ++l)  // idle lanes repeat the first (masked off)
         off[l] = off[0], pix[l] = pix[0], bx[l] = bx[0], by[l] = by[0], dx[l] = dx[0], dy[l] = dy[0];
-      const vint vo = vint::load_aligned(off);
-      LanePlanes<N> pl;
-      pl.x0 = gather(attrs, vo), pl.y0 = gather(attrs + 1, vo);
-      for (int k = 0; k < 3; ++k) pl.w[k] = gather(attrs + 2 + k, vo);
-      for (int i = 0; i < N; ++i)
-        for (int k = 0; k < 3; ++k) pl.v[i][k] = gather(attrs + 5 + 3 * i + k, vo);
+      const LanePlanes<N> pl = gather_planes<N>(attrs, vint::load_aligned(off));
       const vfloat fx = vfloat::load_aligned(bx) + vfloat::load_aligned(dx) - pl.x0;
       const vfloat fy = vfloat::load_aligned(by) + vfloat::load_aligned(dy) - pl.y0;
       const vmask cover = xsimd::bool_cast(lane_index() < vint(n));
