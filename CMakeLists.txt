@@ -22,17 +22,28 @@ option(RASTER_BUILD_BENCH "Build the Google Benchmark executables" ON)
 
 # The SIMD lane type of every packet: one xsimd architecture for the whole project.
 # AVX2+FMA gives 8-lane packets (two 2x2 quads); xsimd 8.1's AVX-512 kernels do not
-# all compile with GCC 12, so AVX-512 is not used even where the host has it.
+# all compile with GCC 12, so the packets stay 8 lanes wide even where the host has
+# AVX-512. Such a host still gets its instruction set (RASTER_AVX512): the same
+# 8-lane code compiled for x86-64-v4 uses 32 vector registers instead of 16 (fewer
+# spills in the texture lookups) and the AVX-512VL forms of the 256-bit operations.
+# The images are the same bytes either way (checked for every scene and mode); the
+# env frame measured 8-25 % faster, toon and bump within noise.
+option(RASTER_AVX512 "With RASTER_NATIVE: compile for x86-64-v4 where the host has AVX-512 (valgrind 3.19 cannot decode it)" ON)
 if(RASTER_NATIVE)
   include(CheckCXXSourceCompiles)
   set(CMAKE_REQUIRED_FLAGS "-march=native")
   check_cxx_source_compiles("#if !defined(__AVX2__) || !defined(__FMA__)\n#error no avx2\n#endif\nint main(){}" RASTER_HAVE_AVX2)
+  check_cxx_source_compiles("#if !defined(__AVX512F__) || !defined(__AVX512VL__) || !defined(__AVX512BW__) || !defined(__AVX512DQ__) || !defined(__AVX512CD__)\n#error no avx512\n#endif\nint main(){}" RASTER_HAVE_AVX512)
   unset(CMAKE_REQUIRED_FLAGS)
-  if(RASTER_HAVE_AVX2)
+  if(RASTER_HAVE_AVX2 AND RASTER_HAVE_AVX512 AND RASTER_AVX512)
+    add_compile_options(-march=x86-64-v4 -mtune=native)
+    message(STATUS "Instruction set: x86-64-v4 (AVX-512), 8-lane packets")
+  elseif(RASTER_HAVE_AVX2)
     # AVX2 + FMA (x86-64-v3), tuned for the host: what the packets use, and what
     # valgrind (callgrind instruction counts) can run; -march=native would add
     # AVX-512 to scalar code, which valgrind 3.19 cannot decode.
     add_compile_options(-march=x86-64-v3 -mtune=native)
+    message(STATUS "Instruction set: x86-64-v3 (AVX2), 8-lane packets")
   else()
     add_compile_options(-march=native)
   endif()

@@ -403,7 +403,7 @@ TEST(CubeMap, WindowPairsEqualGatheredPairs) {
         y[l] = std::min(n, by + std::uniform_int_distribution<int>(0, wy)(rng));
       }
       const I x0 = I::load_aligned(x), y0 = I::load_aligned(y);
-      I w00, w10, w01, w11, g00, g10, g01, g11;
+      I w00(0), w10(0), w01(0), w11(0), g00, g10, g01, g11;  // w..: untouched when the window is refused
       const bool ok = lane::windowPairs(p, stride, x0, y0, w00, w10, w01, w11);
       const int spanX = *std::max_element(x, x + 8) - *std::min_element(x, x + 8);
       const int spanY = *std::max_element(y, y + 8) - *std::min_element(y, y + 8);
