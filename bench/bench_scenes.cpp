@@ -5,8 +5,13 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
+#include <tbb/task_arena.h>
+
+#include "raster/pipeline.h"
 #include "scenes/output.h"
+#include "scenes/quality.h"
 #include "scenes/scene.h"
 
 namespace {
@@ -27,6 +32,30 @@ void BM_Frame(benchmark::State& state, const std::string& name) {
   state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// The adaptive mode's mask (scenes::refine_mask, threshold 4) of a scene's 1-sample
+// frame at t = 1 on one thread, with the untouched tiles passed as uniform squares
+// (as render_quality does); items = pixels.
+void BM_RefineMask(benchmark::State& state, const std::string& name) {
+  scenes::SceneOptions o;
+  auto scene = scenes::make_scene(name, o);
+  raster::Renderer r(1);
+  scenes::FrameImage img(1920, 1080, false);
+  raster::Frame frame;
+  scene->record(r, frame, img.target(), 1.0);
+  frame.render(r);
+  std::vector<uint8_t> uniform(size_t(frame.tiles())), mask(size_t(img.width) * img.height);
+  for (int i = 0; i < frame.tiles(); ++i) uniform[size_t(i)] = !frame.touched(i);
+  tbb::task_arena one(1);
+  for (auto _ : state) {
+    one.execute([&] {
+      scenes::refine_mask(img.rgba8.data(), img.width, img.height, img.width, 4, mask.data(), uniform.data(),
+                          raster::kTileSize);
+    });
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * int64_t(img.width) * img.height);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -37,6 +66,10 @@ int main(int argc, char** argv) {
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond)
         ->MinTime(1.0);
+  for (const auto& name : scenes::scene_names())
+    benchmark::RegisterBenchmark(("RefineMask1080p/" + name).c_str(), BM_RefineMask, name)
+        ->Unit(benchmark::kMicrosecond)
+        ->MinTime(0.5);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
