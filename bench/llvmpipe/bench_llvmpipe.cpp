@@ -5,9 +5,12 @@
 //
 // What is timed: a whole frame, from its start to a finished framebuffer. GL: the
 // draws of the frame (for env: the six cube faces rendered into a GL_TEXTURE_CUBE_MAP,
-// glGenerateMipmap, then the main view) followed by glFinish(). Ours: Scene::render,
-// as raster-render times it. Frame i of the timed run is at time t + i/60, after
-// `--warmup` untimed frames at t; median, min and max in milliseconds are reported.
+// glGenerateMipmap, then the main view) followed by glFinish(). Ours: a frame of
+// scenes::render_quality, as raster-render times it, for each `--ours` setting (the
+// seed-equivalent default, or knobs such as adaptive supersampling). Frame i of the
+// timed run is at time t + i/60, after `--warmup` untimed frames at t; the renderers
+// take turns frame by frame, so a slow spell of this shared machine falls on all of
+// them; median, min and max in milliseconds are reported.
 // llvmpipe's worker count is LP_NUM_THREADS (set from --threads before EGL is
 // touched); llvmpipe's vertex processing and binning run on the calling thread on top
 // of its LP_NUM_THREADS rasterizer threads.
@@ -18,7 +21,7 @@
 // project's cameras), the same texels (the project's procedural textures and their
 // mip levels uploaded level by level) with GLSL ES versions of the project's programs
 // (shading/*.h); the per-frame env cube map is mip-mapped by glGenerateMipmap, as
-// three.js does. Output: one JSON line per scene on stdout.
+// three.js does. Output: one JSON line per scene and setting on stdout.
 #include <tbb/info.h>
 
 #include <CLI/CLI.hpp>
@@ -67,7 +70,69 @@ struct Options {
   bool no_helpers = false;
   bool float_sampling = false;
   std::string out_dir;
+  std::vector<std::string> ours{"seed"};  // settings of our renderer (parseOurs)
 };
+
+/// One setting of our renderer: a comma-separated list of raster-render's knobs,
+/// "seed" (the default: none), "spp=N", "adaptive", "threshold=T", "line-aa",
+/// "filter=nearest|bilinear|trilinear", "fast-pow", "fast-rsqrt", "fast-log2".
+struct OurSetting {
+  std::string spec;
+  scenes::SceneOptions scene;
+  scenes::QualitySettings quality;
+};
+
+OurSetting parseOurs(const std::string& spec, const scenes::SceneOptions& base) {
+  OurSetting s{spec, base, {}};
+  const auto bad = [&](const std::string& why) {
+    return std::invalid_argument("--ours '" + spec + "': " + why +
+                                 " (knobs: seed, spp=N, adaptive, threshold=T, line-aa, filter=F, fast-pow, "
+                                 "fast-rsqrt, fast-log2)");
+  };
+  const auto number = [&](const std::string& v) {
+    size_t used = 0;
+    int n = 0;
+    try {
+      n = std::stoi(v, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != v.size()) throw bad("'" + v + "' is not a whole number");
+    return n;
+  };
+  size_t from = 0;
+  while (from <= spec.size()) {
+    const size_t comma = std::min(spec.find(',', from), spec.size());
+    const std::string knob = spec.substr(from, comma - from);
+    from = comma + 1;
+    const size_t eq = knob.find('=');
+    const std::string key = knob.substr(0, eq), value = eq == std::string::npos ? "" : knob.substr(eq + 1);
+    if (key == "seed" && eq == std::string::npos) continue;
+    if (key == "spp" && !value.empty()) {
+      s.quality.spp = number(value);
+      if (!scenes::valid_spp(s.quality.spp)) throw bad("spp must be a square 1..4096");
+    } else if (key == "adaptive" && eq == std::string::npos) {
+      s.quality.adaptive = true;
+    } else if (key == "threshold" && !value.empty()) {
+      s.quality.adaptive_threshold = number(value);
+      if (s.quality.adaptive_threshold < 0 || s.quality.adaptive_threshold > 510) throw bad("threshold must be 0..510");
+    } else if (key == "line-aa" && eq == std::string::npos) {
+      s.scene.line_aa = true;
+    } else if (key == "filter" && (value == "nearest" || value == "bilinear" || value == "trilinear")) {
+      s.scene.filter = value;
+    } else if (key == "fast-pow" && eq == std::string::npos) {
+      s.scene.fast_pow = true;
+    } else if (key == "fast-rsqrt" && eq == std::string::npos) {
+      s.scene.fast_rsqrt = true;
+    } else if (key == "fast-log2" && eq == std::string::npos) {
+      s.scene.fast_log2 = true;
+    } else {
+      throw bad("unknown knob '" + knob + "'");
+    }
+  }
+  if (s.quality.adaptive && s.quality.spp == 1) throw bad("adaptive needs spp > 1");
+  return s;
+}
 
 // ---------------------------------------------------------------------------------
 // GLSL ES 3.00 versions of the project's programs (shading/toon.h, bump.h, env.h,
@@ -665,18 +730,28 @@ struct FrameTimes {
   double median = 0, min = 0, max = 0;
 };
 
-/// `warmup` untimed frames at t, then `frames` timed frames at t + i/60.
-FrameTimes timeFrames(int warmup, int frames, double t, const std::function<void(double)>& frame) {
-  for (int i = 0; i < warmup; ++i) frame(t);
-  std::vector<double> ms;
-  for (int i = 0; i < frames; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    frame(t + i / 60.0);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+/// `warmup` untimed frames of each renderer at t, then `frames` timed rounds: in
+/// round i every renderer renders its frame at t + i/60, one after the other, so that
+/// they all see the same load of this shared machine (run one after the other, a
+/// slow spell would fall on one renderer only). Returns each renderer's times.
+std::vector<FrameTimes> timeFrames(int warmup, int frames, double t,
+                                   const std::vector<std::function<void(double)>>& renderers) {
+  for (const auto& frame : renderers)
+    for (int i = 0; i < warmup; ++i) frame(t);
+  std::vector<std::vector<double>> ms(renderers.size());
+  for (int i = 0; i < frames; ++i)
+    for (size_t k = 0; k < renderers.size(); ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      renderers[k](t + i / 60.0);
+      ms[k].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+  std::vector<FrameTimes> out;
+  for (auto& m : ms) {
+    std::sort(m.begin(), m.end());
+    const size_t n = m.size();
+    out.push_back({n % 2 ? m[n / 2] : 0.5 * (m[n / 2 - 1] + m[n / 2]), m.front(), m.back()});
   }
-  std::sort(ms.begin(), ms.end());
-  const size_t n = ms.size();
-  return {n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]), ms.front(), ms.back()};
+  return out;
 }
 
 /// Packed RGBA8 texels to interleaved float RGB (b / 255).
@@ -723,6 +798,11 @@ int run(const Options& o) {
   if (o.cube_size < 1 || o.cube_size > textures::kMaxTextureSize)
     throw std::invalid_argument("--cube-size must be in 1.." + std::to_string(textures::kMaxTextureSize));
   const std::vector<std::string> names = selectedScenes(o.scenes);
+  scenes::SceneOptions so;
+  so.helpers = !o.no_helpers;
+  so.cube_size = o.cube_size;
+  std::vector<OurSetting> settings;
+  for (const std::string& spec : o.ours) settings.push_back(parseOurs(spec, so));
   const auto imagePath = [&](const std::string& who, const std::string& scene) {
     return o.out_dir + "/" + who + "_" + scene + ".png";
   };
@@ -749,11 +829,7 @@ int run(const Options& o) {
                                 std::to_string(maxCube));
   const GlTarget target(o.width, o.height);
 
-  scenes::SceneOptions so;
-  so.helpers = !o.no_helpers;
-  so.cube_size = o.cube_size;
   raster::Renderer renderer(threads);
-  scenes::FrameImage ours(o.width, o.height, false);
 
   for (const std::string& name : names) {
     // llvmpipe: the frame's draws, then glFinish()
@@ -762,33 +838,44 @@ int run(const Options& o) {
       glScene->render(target, t);
       glFinish();
     };
-    const FrameTimes gl = timeFrames(o.warmup, o.frames, o.time, glFrame);
+    // ours, as raster-render renders it, once per setting
+    std::vector<std::unique_ptr<scenes::Scene>> ourScenes;
+    std::vector<scenes::FrameImage> ourImages;
+    std::vector<std::function<void(double)>> frames{glFrame};
+    for (const OurSetting& s : settings) {
+      ourScenes.push_back(scenes::make_scene(name, s.scene));
+      ourImages.emplace_back(o.width, o.height, false);
+    }
+    for (size_t k = 0; k < settings.size(); ++k)
+      frames.push_back([&, k](double t) {
+        scenes::render_quality(*ourScenes[k], renderer, ourImages[k], t, settings[k].quality);
+      });
+    const std::vector<FrameTimes> times = timeFrames(o.warmup, o.frames, o.time, frames);
     glFrame(o.time);
     glbench::checkGl(("rendering scene " + name).c_str());
     scenes::FrameImage glImage(o.width, o.height, false);
     glImage.rgba8 = target.readTopDown();
-
-    // ours, as raster-render renders it
-    const std::unique_ptr<scenes::Scene> scene = scenes::make_scene(name, so);
-    const auto ourFrame = [&](double t) { scenes::render_quality(*scene, renderer, ours, t, {}); };
-    const FrameTimes mine = timeFrames(o.warmup, o.frames, o.time, ourFrame);
-    ourFrame(o.time);
-
-    const scenes::ImageDiff d =
-        scenes::compare_images(toRgbFloat(glImage.rgba8).data(), toRgbFloat(ours.rgba8).data(), o.width, o.height);
-    if (!o.out_dir.empty()) {
-      scenes::write_image(imagePath("llvmpipe", name), glImage);
-      scenes::write_image(imagePath("ours", name), ours);
+    if (!o.out_dir.empty()) scenes::write_image(imagePath("llvmpipe", name), glImage);
+    const FrameTimes& gl = times[0];
+    for (size_t k = 0; k < settings.size(); ++k) {
+      frames[k + 1](o.time);
+      const scenes::FrameImage& ours = ourImages[k];
+      const scenes::ImageDiff d =
+          scenes::compare_images(toRgbFloat(glImage.rgba8).data(), toRgbFloat(ours.rgba8).data(), o.width, o.height);
+      // the first setting's image keeps the plain name
+      if (!o.out_dir.empty()) scenes::write_image(imagePath(k ? "ours" + std::to_string(k) : "ours", name), ours);
+      const FrameTimes& mine = times[k + 1];
+      std::printf(
+          "{\"scene\":\"%s\",\"width\":%d,\"height\":%d,\"threads\":%d,\"frames\":%d,\"gl_renderer\":%s,"
+          "\"llvmpipe_float_sampling\":%s,\"ours_setting\":%s,\"llvmpipe_ms_median\":%.3f,\"llvmpipe_ms_min\":%.3f,"
+          "\"llvmpipe_ms_max\":%.3f,\"ours_ms_median\":%.3f,\"ours_ms_min\":%.3f,\"ours_ms_max\":%.3f,\"speedup\":%.3f,"
+          "\"frac_within_1\":%.6f,\"frac_within_4\":%.6f,\"rms\":%.6f,\"max_abs\":%.6f,\"flip_mean\":%.6f}\n",
+          name.c_str(), o.width, o.height, threads, o.frames, jsonString(glRenderer).c_str(),
+          o.float_sampling ? "true" : "false", jsonString(settings[k].spec).c_str(), gl.median, gl.min, gl.max,
+          mine.median, mine.min, mine.max, gl.median / mine.median, d.frac_within_1, d.frac_within_4, d.rms,
+          d.max_abs, d.flip_mean);
+      std::fflush(stdout);
     }
-    std::printf(
-        "{\"scene\":\"%s\",\"width\":%d,\"height\":%d,\"threads\":%d,\"frames\":%d,\"gl_renderer\":%s,"
-        "\"llvmpipe_float_sampling\":%s,\"llvmpipe_ms_median\":%.3f,\"llvmpipe_ms_min\":%.3f,\"llvmpipe_ms_max\":%.3f,"
-        "\"ours_ms_median\":%.3f,\"ours_ms_min\":%.3f,\"ours_ms_max\":%.3f,\"speedup\":%.3f,"
-        "\"frac_within_1\":%.6f,\"frac_within_4\":%.6f,\"rms\":%.6f,\"max_abs\":%.6f,\"flip_mean\":%.6f}\n",
-        name.c_str(), o.width, o.height, threads, o.frames, jsonString(glRenderer).c_str(),
-        o.float_sampling ? "true" : "false", gl.median, gl.min, gl.max, mine.median, mine.min, mine.max,
-        gl.median / mine.median, d.frac_within_1, d.frac_within_4, d.rms, d.max_abs, d.flip_mean);
-    std::fflush(stdout);
   }
   return 0;
 }
@@ -808,14 +895,23 @@ int main(int argc, char** argv) {
   app.add_option("--time", o.time, "Animation time t in seconds (timed frame i renders t + i/60)")
       ->capture_default_str();
   app.add_option("--threads", o.threads, "Threads of both renderers (LP_NUM_THREADS for llvmpipe; default all cores)");
-  app.add_option("--frames", o.frames, "Timed frames per scene and renderer")->capture_default_str();
+  app.add_option("--frames", o.frames,
+                 "Timed frames per scene and renderer, in rounds: llvmpipe's frame i, then each setting's")
+      ->capture_default_str();
   app.add_option("--warmup", o.warmup, "Untimed frames first")->capture_default_str();
   app.add_option("--cube-size", o.cube_size, "env: reflection cube-map face size")->capture_default_str();
   app.add_flag("--no-helpers", o.no_helpers, "Leave out the grid and axes helpers");
   app.add_flag("--llvmpipe-float-sampling", o.float_sampling,
                "Make llvmpipe filter 8-bit textures in float (GALLIVM_PERF=no_aos_sampling) instead of its default "
                "8-bit fixed-point path: slower, for accuracy comparisons");
-  app.add_option("--out-dir", o.out_dir, "Write llvmpipe_<scene>.png and ours_<scene>.png to this directory");
+  app.add_option("--out-dir", o.out_dir,
+                 "Write llvmpipe_<scene>.png and ours_<scene>.png (further --ours settings: ours1_<scene>.png, ...) "
+                 "to this directory");
+  app.add_option("--ours", o.ours,
+                 "A setting of our renderer to time, repeatable: comma-separated knobs of raster-render: seed (none), "
+                 "spp=N, adaptive, threshold=T, line-aa, filter=nearest|bilinear|trilinear, fast-pow, fast-rsqrt, "
+                 "fast-log2 (e.g. spp=4,adaptive); one JSON line per scene and setting")
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
