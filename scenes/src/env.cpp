@@ -12,11 +12,14 @@
 #include "scenes/textures_option.h"
 
 #include <cmath>
+#include <functional>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
 #include <glm/gtc/matrix_transform.hpp>
+#include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include "scenes/camera.h"
 #include "scenes/geometry.h"
@@ -38,21 +41,37 @@ raster::CullMode cubePassCull(raster::CullMode mainPass) {
 
 void renderCubePass(raster::Renderer& r, textures::CubeMap& cube, std::array<raster::Frame, 6>& frames,
                     glm::vec3 centre, uint32_t faceMask, int lastLevel, const raster::FrameOptions& options,
-                    const std::function<void(const CubeFacePass&)>& draw) {
+                    const std::function<void(const CubeFacePass&)>& draw, const std::function<void()>& alongside) {
   const int n = cube.size(0);
   const glm::mat4 proj = cubeFaceProj(0.1f, 1000.f);
   std::array<raster::Frame*, 6> active{};
+  std::array<int, 6> faces{};
   size_t count = 0;
-  for (int f = 0; f < 6; ++f) {
-    if (!(faceMask >> f & 1u)) continue;
-    // render straight into level 0 of the face (rows rowStride apart, border excluded)
-    raster::Frame& fr = frames[f];
-    fr.begin(raster::RenderTarget{n, n, cube.faceTexels(f, 0), nullptr, nullptr, cube.rowStride(0)}, clear_values(),
-             options);
-    draw(CubeFacePass{f, proj * cubeFaceView(f, centre), centre, fr});
-    active[count++] = &fr;
-  }
-  raster::Frame::render_frames(r, std::span<raster::Frame* const>(active.data(), count));
+  for (int f = 0; f < 6; ++f)
+    if (faceMask >> f & 1u) faces[count] = f, active[count++] = &frames[f];
+  r.arena().execute([&] {
+    // The faces' draws are recorded as parallel tasks (each draw's own parallel
+    // loops are short), and `alongside` meanwhile; then the faces' tiles render as
+    // one job, which `alongside` may still overlap.
+    tbb::task_group g;
+    if (alongside) g.run(alongside);
+    try {
+      tbb::parallel_for(size_t(0), count, [&](size_t k) {
+        // render straight into level 0 of the face (rows rowStride apart, border excluded)
+        const int f = faces[k];
+        raster::Frame& fr = *active[k];
+        fr.begin(raster::RenderTarget{n, n, cube.faceTexels(f, 0), nullptr, nullptr, cube.rowStride(0)},
+                 clear_values(), options);
+        draw(CubeFacePass{f, proj * cubeFaceView(f, centre), centre, fr});
+      });
+      raster::Frame::render_frames(r, std::span<raster::Frame* const>(active.data(), count));
+    } catch (...) {
+      g.cancel();
+      g.wait();
+      throw;
+    }
+    g.wait();
+  });
   r.arena().execute([&] { cube.buildMips(1, lastLevel); });
 }
 
@@ -148,6 +167,15 @@ class EnvScene final : public Scene {
     // a later sample of a supersampled frame: the cube map of the first is still valid
     // (the cube pass does not depend on the main view's jitter), and so are stats_
     const bool reuse = settings_.same_frame && lastCube_ && lastCubeTime_ == t;
+    // The main pass, sphere first, then the world: recorded while the cube pass runs
+    // when there is one (recording reads neither the cube map nor its frames; env's
+    // cube map pointer is final before the pass)
+    const auto mainView = [&] {
+      f.begin(target, clear_values(), settings_.frame);
+      f.draw(r, env, std::span(sphere_.vertices), std::span(sphere_.indices));
+      drawWorld(r, f, vp, camera_.position, false);
+    };
+    bool mainRecorded = false;
     if (reuse) {
       env.envMap = lastCube_;
     } else if (!skips_.frustum || sphereMayBeVisible(vp, centre, 5.f * 1.001f)) {
@@ -192,9 +220,10 @@ class EnvScene final : public Scene {
           if (!(faceMask >> f & 1u)) fillTexels(*cube, f, 0, kMagenta);
       raster::FrameOptions cubeOptions;  // not supersampled: only the shading mode carries over
       cubeOptions.reference = settings_.frame.reference;
-      renderCubePass(r, *cube, cubeFrames_, centre, faceMask, lastLevel, cubeOptions, [&](const CubeFacePass& p) {
-        drawWorld(r, p.frame, p.viewProj, p.eye, true);
-      });
+      renderCubePass(
+          r, *cube, cubeFrames_, centre, faceMask, lastLevel, cubeOptions,
+          [&](const CubeFacePass& p) { drawWorld(r, p.frame, p.viewProj, p.eye, true); }, mainView);
+      mainRecorded = true;
       if (skips_.poison)
         for (int f = 0; f < 6; ++f)
           for (int l = (faceMask >> f & 1u) ? lastLevel + 1 : 1; l < cube->levels(); ++l) fillTexels(*cube, f, l, kMagenta);
@@ -209,10 +238,7 @@ class EnvScene final : public Scene {
       lastCube_ = nullptr;
     }
 
-    // the main pass: sphere first, then the world
-    f.begin(target, clear_values(), settings_.frame);
-    f.draw(r, env, std::span(sphere_.vertices), std::span(sphere_.indices));
-    drawWorld(r, f, vp, camera_.position, false);
+    if (!mainRecorded) mainView();
   }
 
  private:
