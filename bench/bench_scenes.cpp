@@ -41,6 +41,9 @@ void BM_RefineMask(benchmark::State& state, const std::string& name) {
   raster::Renderer r(1);
   scenes::FrameImage img(1920, 1080, false);
   raster::Frame frame;
+  scenes::RenderSettings rs;
+  rs.frame.sample_offsets = true;  // the adaptive mode's recording (conservative bins)
+  scene->set_render_settings(rs);
   scene->record(r, frame, img.target(), 1.0);
   frame.render(r);
   std::vector<uint8_t> uniform(size_t(frame.tiles())), mask(size_t(img.width) * img.height);

@@ -10,7 +10,9 @@
 // seed-equivalent default, or knobs such as adaptive supersampling). Frame i of the
 // timed run is at time t + i/60, after `--warmup` untimed frames at t; the renderers
 // take turns frame by frame, so a slow spell of this shared machine falls on all of
-// them; median, min and max in milliseconds are reported.
+// them (each frame then starts with the caches the other left; `--sequential` times
+// each renderer's frames in one run instead); median, min and max in milliseconds
+// are reported.
 // llvmpipe's worker count is LP_NUM_THREADS (set from --threads before EGL is
 // touched); llvmpipe's vertex processing and binning run on the calling thread on top
 // of its LP_NUM_THREADS rasterizer threads.
@@ -71,6 +73,7 @@ struct Options {
   bool float_sampling = false;
   std::string out_dir;
   std::vector<std::string> ours{"seed"};  // settings of our renderer (parseOurs)
+  bool sequential = false;                // time each renderer's frames in one run, not in turns
 };
 
 /// One setting of our renderer: a comma-separated list of raster-render's knobs,
@@ -101,12 +104,17 @@ OurSetting parseOurs(const std::string& spec, const scenes::SceneOptions& base) 
     return n;
   };
   size_t from = 0;
+  std::vector<std::string> seen;
+  bool thresholdSet = false;
   while (from <= spec.size()) {
     const size_t comma = std::min(spec.find(',', from), spec.size());
     const std::string knob = spec.substr(from, comma - from);
     from = comma + 1;
     const size_t eq = knob.find('=');
     const std::string key = knob.substr(0, eq), value = eq == std::string::npos ? "" : knob.substr(eq + 1);
+    if (std::find(seen.begin(), seen.end(), key) != seen.end()) throw bad("'" + key + "' given twice");
+    seen.push_back(key);
+    thresholdSet |= key == "threshold";
     if (key == "seed" && eq == std::string::npos) continue;
     if (key == "spp" && !value.empty()) {
       s.quality.spp = number(value);
@@ -131,6 +139,9 @@ OurSetting parseOurs(const std::string& spec, const scenes::SceneOptions& base) 
     }
   }
   if (s.quality.adaptive && s.quality.spp == 1) throw bad("adaptive needs spp > 1");
+  if (thresholdSet && !s.quality.adaptive) throw bad("threshold needs adaptive");
+  if (seen.size() > 1 && std::find(seen.begin(), seen.end(), "seed") != seen.end())
+    throw bad("seed takes no other knob");
   return s;
 }
 
@@ -734,17 +745,28 @@ struct FrameTimes {
 /// round i every renderer renders its frame at t + i/60, one after the other, so that
 /// they all see the same load of this shared machine (run one after the other, a
 /// slow spell would fall on one renderer only). Returns each renderer's times.
+/// Taking turns, each frame starts with the caches the other renderer left (and
+/// llvmpipe's or our idle workers to wake): sequential = true times each renderer's
+/// warm-up and frames in one run instead, the others' afterwards.
 std::vector<FrameTimes> timeFrames(int warmup, int frames, double t,
-                                   const std::vector<std::function<void(double)>>& renderers) {
-  for (const auto& frame : renderers)
-    for (int i = 0; i < warmup; ++i) frame(t);
+                                   const std::vector<std::function<void(double)>>& renderers, bool sequential) {
   std::vector<std::vector<double>> ms(renderers.size());
-  for (int i = 0; i < frames; ++i)
+  const auto timed = [&](size_t k, int i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    renderers[k](t + i / 60.0);
+    ms[k].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  };
+  if (sequential) {
     for (size_t k = 0; k < renderers.size(); ++k) {
-      const auto t0 = std::chrono::steady_clock::now();
-      renderers[k](t + i / 60.0);
-      ms[k].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      for (int i = 0; i < warmup; ++i) renderers[k](t);
+      for (int i = 0; i < frames; ++i) timed(k, i);
     }
+  } else {
+    for (const auto& frame : renderers)
+      for (int i = 0; i < warmup; ++i) frame(t);
+    for (int i = 0; i < frames; ++i)
+      for (size_t k = 0; k < renderers.size(); ++k) timed(k, i);
+  }
   std::vector<FrameTimes> out;
   for (auto& m : ms) {
     std::sort(m.begin(), m.end());
@@ -850,18 +872,18 @@ int run(const Options& o) {
       frames.push_back([&, k](double t) {
         scenes::render_quality(*ourScenes[k], renderer, ourImages[k], t, settings[k].quality);
       });
-    const std::vector<FrameTimes> times = timeFrames(o.warmup, o.frames, o.time, frames);
+    const std::vector<FrameTimes> times = timeFrames(o.warmup, o.frames, o.time, frames, o.sequential);
     glFrame(o.time);
     glbench::checkGl(("rendering scene " + name).c_str());
     scenes::FrameImage glImage(o.width, o.height, false);
     glImage.rgba8 = target.readTopDown();
     if (!o.out_dir.empty()) scenes::write_image(imagePath("llvmpipe", name), glImage);
     const FrameTimes& gl = times[0];
+    const std::vector<float> glRgb = toRgbFloat(glImage.rgba8);
     for (size_t k = 0; k < settings.size(); ++k) {
       frames[k + 1](o.time);
       const scenes::FrameImage& ours = ourImages[k];
-      const scenes::ImageDiff d =
-          scenes::compare_images(toRgbFloat(glImage.rgba8).data(), toRgbFloat(ours.rgba8).data(), o.width, o.height);
+      const scenes::ImageDiff d = scenes::compare_images(glRgb.data(), toRgbFloat(ours.rgba8).data(), o.width, o.height);
       // the first setting's image keeps the plain name
       if (!o.out_dir.empty()) scenes::write_image(imagePath(k ? "ours" + std::to_string(k) : "ours", name), ours);
       const FrameTimes& mine = times[k + 1];
@@ -912,6 +934,8 @@ int main(int argc, char** argv) {
                  "spp=N, adaptive, threshold=T, line-aa, filter=nearest|bilinear|trilinear, fast-pow, fast-rsqrt, "
                  "fast-log2 (e.g. spp=4,adaptive); one JSON line per scene and setting")
       ->capture_default_str();
+  app.add_flag("--sequential", o.sequential,
+               "Time each renderer's frames in one run (llvmpipe's, then each setting's) instead of in turns");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

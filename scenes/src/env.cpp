@@ -21,6 +21,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_group.h>
 
+#include "raster/tsan.h"
 #include "scenes/camera.h"
 #include "scenes/geometry.h"
 #include "scenes/helpers.h"
@@ -49,28 +50,35 @@ void renderCubePass(raster::Renderer& r, textures::CubeMap& cube, std::array<ras
   size_t count = 0;
   for (int f = 0; f < 6; ++f)
     if (faceMask >> f & 1u) faces[count] = f, active[count++] = &frames[f];
-  r.arena().execute([&] {
-    // The faces' draws are recorded as parallel tasks (each draw's own parallel
-    // loops are short), and `alongside` meanwhile; then the faces' tiles render as
-    // one job, which `alongside` may still overlap.
-    tbb::task_group g;
-    if (alongside) g.run(alongside);
-    try {
-      tbb::parallel_for(size_t(0), count, [&](size_t k) {
-        // render straight into level 0 of the face (rows rowStride apart, border excluded)
-        const int f = faces[k];
-        raster::Frame& fr = *active[k];
-        fr.begin(raster::RenderTarget{n, n, cube.faceTexels(f, 0), nullptr, nullptr, cube.rowStride(0)},
-                 clear_values(), options);
-        draw(CubeFacePass{f, proj * cubeFaceView(f, centre), centre, fr});
-      });
-      raster::Frame::render_frames(r, std::span<raster::Frame* const>(active.data(), count));
-    } catch (...) {
-      g.cancel();
+  const auto recordFace = [&](size_t k) {
+    // render straight into level 0 of the face (rows rowStride apart, border excluded)
+    const int f = faces[k];
+    raster::Frame& fr = *active[k];
+    fr.begin(raster::RenderTarget{n, n, cube.faceTexels(f, 0), nullptr, nullptr, cube.rowStride(0)}, clear_values(),
+             options);
+    draw(CubeFacePass{f, proj * cubeFaceView(f, centre), centre, fr});
+  };
+  // TSan cannot see oneTBB's synchronization: these edges made visible (raster/tsan.h)
+  static const char faceToken = 0, alongsideToken = 0;
+  raster::detail::annotated_parallel(&alongsideToken, [&] {
+    r.arena().execute([&] {
+      // The faces' draws are recorded as parallel tasks (each draw's own parallel
+      // loops are short), and `alongside` meanwhile; then the faces' tiles render as
+      // one job, which `alongside` may still overlap.
+      tbb::task_group g;
+      if (alongside) g.run(raster::detail::annotated_task(&alongsideToken, alongside));
+      try {
+        raster::detail::annotated_parallel(&faceToken, [&] {
+          tbb::parallel_for(size_t(0), count, raster::detail::annotated_task(&faceToken, recordFace));
+        });
+        raster::Frame::render_frames(r, std::span<raster::Frame* const>(active.data(), count));
+      } catch (...) {
+        g.cancel();
+        g.wait();
+        throw;
+      }
       g.wait();
-      throw;
-    }
-    g.wait();
+    });
   });
   r.arena().execute([&] { cube.buildMips(1, lastLevel); });
 }

@@ -317,7 +317,8 @@ class Frame {
     std::atomic<int64_t> non_finite{0}, clipped{0}, rasterized{0}, box_area{0};
     const int W = target_.width, H = target_.height;
     const size_t nverts = vertices.size();
-    static const char token = 0;
+    // per frame, for TSan: frames may record at once (e.g. cube faces)
+    const void* const token = this;
     auto chunk_body = [&](size_t c) {
         auto& ch = d.chunks[c];
         ch.prims.clear();
@@ -358,9 +359,9 @@ class Frame {
           area += int64_t(t.edge.maxx - t.edge.minx + 1) * int64_t(t.edge.maxy - t.edge.miny + 1);
         box_area += area;
     };
-    detail::annotated_parallel(&token, [&] {
+    detail::annotated_parallel(token, [&] {
       r.arena().execute(
-          [&] { tbb::parallel_for(size_t(0), nchunks, detail::annotated_task(&token, chunk_body)); });
+          [&] { tbb::parallel_for(size_t(0), nchunks, detail::annotated_task(token, chunk_body)); });
     });
     counters_.triangles += int64_t(ntri);
     counters_.non_finite += non_finite;
@@ -513,13 +514,14 @@ class Frame {
                         std::vector<float>& out) {
     constexpr int S = 4 + P::kVaryings;
     out.resize(vertices.size() * S);
-    static const char token = 0;
+    // per frame, for TSan: frames may record at once (e.g. cube faces)
+    const void* const token = this;
     auto body = [&](const tbb::blocked_range<size_t>& rg) {
       for (size_t i = rg.begin(); i < rg.end(); ++i) prog.vertex(vertices[i], &out[i * S], &out[i * S + 4]);
     };
-    detail::annotated_parallel(&token, [&] {
+    detail::annotated_parallel(token, [&] {
       r.arena().execute([&] {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, vertices.size(), 2048), detail::annotated_task(&token, body));
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, vertices.size(), 2048), detail::annotated_task(token, body));
       });
     });
   }
