@@ -210,10 +210,12 @@ TEST(EnvScene, AdaptiveCubeSizeFollowsTheFinestLevelSampled) {
   EXPECT_LE(previous, 128);
 }
 
+// (also with the cube faces' and the main view's draws recorded concurrently, and 8
+// threads oversubscribing the 2 cores to vary the interleavings)
 TEST(EnvScene, SameBytesForAnyThreadCount) {
   for (double t : {1.0, 4.0}) {
     const auto a = render_env(333, 201, t, 1);
-    for (int threads : {2, 3}) {
+    for (int threads : {2, 3, 8}) {
       const auto b = render_env(333, 201, t, threads);
       EXPECT_EQ(a.rgba8, b.rgba8) << threads << " threads, t = " << t;
     }
