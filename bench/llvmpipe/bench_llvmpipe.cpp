@@ -50,6 +50,7 @@
 #include "scenes/output.h"
 #include "scenes/quality.h"
 #include "scenes/scene.h"
+#include "scenes/textures_option.h"
 #include "shading/basic.h"
 #include "shading/bump.h"
 #include "shading/env.h"
@@ -126,7 +127,12 @@ OurSetting parseOurs(const std::string& spec, const scenes::SceneOptions& base) 
       if (s.quality.adaptive_threshold < 0 || s.quality.adaptive_threshold > 510) throw bad("threshold must be 0..510");
     } else if (key == "line-aa" && eq == std::string::npos) {
       s.scene.line_aa = true;
-    } else if (key == "filter" && (value == "nearest" || value == "bilinear" || value == "trilinear")) {
+    } else if (key == "filter" && !value.empty()) {
+      try {
+        (void)scenes::parse_filter(value);  // the scenes' own check of the name
+      } catch (const std::invalid_argument& e) {
+        throw bad(e.what());
+      }
       s.scene.filter = value;
     } else if (key == "fast-pow" && eq == std::string::npos) {
       s.scene.fast_pow = true;
@@ -918,7 +924,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--threads", o.threads, "Threads of both renderers (LP_NUM_THREADS for llvmpipe; default all cores)");
   app.add_option("--frames", o.frames,
-                 "Timed frames per scene and renderer, in rounds: llvmpipe's frame i, then each setting's")
+                 "Timed frames per scene and renderer (in rounds: llvmpipe's frame i, then each setting's; see "
+                 "--sequential)")
       ->capture_default_str();
   app.add_option("--warmup", o.warmup, "Untimed frames first")->capture_default_str();
   app.add_option("--cube-size", o.cube_size, "env: reflection cube-map face size")->capture_default_str();
