@@ -12,8 +12,8 @@
 #include "scenes/textures_option.h"
 
 #include <cmath>
-#include <functional>
 #include <cstring>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
