@@ -255,7 +255,7 @@ inline vmask refine_mask(const TileContext& tc, int px, int py) {
 /// Depth test of the packet at (px, py): narrows cover; returns the interpolated z
 /// and the stored depths through z and old_z.
 template <int N, bool kTest, bool kWrite>
-inline vmask depth_test(const TriSetup<N>& t, const TileContext& tc, int px, int py, vmask cover, vfloat& z,
+[[gnu::always_inline]] inline vmask depth_test(const TriSetup<N>& t, const TileContext& tc, int px, int py, vmask cover, vfloat& z,
                         vfloat& old_z) {
   const vfloat fx = vfloat(float(tc.x0 + px) + tc.cx() - t.x0) + lane_dx();
   const vfloat fy = vfloat(float(tc.y0 + py) + tc.cy() - t.y0) + lane_dy();
@@ -270,7 +270,7 @@ inline vmask depth_test(const TriSetup<N>& t, const TileContext& tc, int px, int
 /// Forward shading of the packet at (px, py) for the pixels in `cover`: early depth
 /// test, shading, colour and depth writes.
 template <class P, int N, bool kTest, bool kWrite, bool kFloat, bool kRef>
-inline void shade_packet(const P& prog, const TriSetup<N>& t, const TileContext& tc, int px, int py, vmask cover) {
+[[gnu::always_inline]] inline void shade_packet(const P& prog, const TriSetup<N>& t, const TileContext& tc, int px, int py, vmask cover) {
   vfloat z, old_z;
   cover = depth_test<N, kTest, kWrite>(t, tc, px, py, cover, z, old_z);
   if (kTest && xsimd::none(cover)) return;
@@ -498,6 +498,88 @@ struct LineSetup {
   bool smooth = false;             // box-filtered across (DrawState::smooth_lines)
 };
 
+namespace detail {
+/// The aliased steps i0..i1 of raster_line (its loop, as set up there), eight
+/// consecutive steps per packet: each lane does the scalar step's arithmetic, the
+/// same operations in the same order (the images of every scene and mode came out
+/// the same bytes and floats as with the scalar loop). The steps of a packet hold
+/// distinct pixels (distinct major coordinates), so their depth tests and writes do
+/// not interact. The smooth lines and the reference keep the scalar loop.
+template <class P, int N, bool kTest, bool kWrite, bool kFloat>
+void line_steps(const P& prog, const LineSetup<N>& l, const TileContext& tc, bool xmajor, float a0, float len,
+                int i0, int i1) {
+  constexpr int K = P::kDerivatives > 0 ? P::kDerivatives : 1;
+  TileBuffers& tb = *tc.tb;
+  const float dx = l.xb - l.xa, dy = l.yb - l.ya;
+  const vfloat zero(0.f), one(1.f);
+  const vfloat m_base(xmajor ? l.ya : l.xa), m_step(xmajor ? dy : dx);
+  const int m0 = xmajor ? tc.y0 : tc.x0, m1 = xmajor ? tc.y1 : tc.x1;  // the tile's minor range
+  const auto minor_at = [&](int i) {  // the scalar minor coordinate of step i
+    const float s = std::clamp((float(i) + 0.5f - a0) / len, 0.f, 1.f);
+    return xmajor ? l.ya + s * dy : l.xa + s * dx;
+  };
+  vfloat d[K];
+  for (auto& v : d) v = zero;
+  alignas(64) int32_t idx[kLanes];
+  alignas(64) uint32_t c8[kLanes];
+  alignas(64) float zs[kLanes], cf[4][kLanes];
+  for (int i = i0; i <= i1; i += kLanes) {
+    const int ie = std::min(i + kLanes - 1, i1);
+    if (tc.refine) {
+      // adaptive: the packet skipped when no pixel its steps can draw is sampled
+      // (the minor coordinate is monotonic in i; a step draws floor(m) or ceil(m) - 1)
+      const float ma = minor_at(i), mb = minor_at(ie);
+      const int lo = std::max(static_cast<int>(std::floor(std::min(ma, mb))) - 1, m0);
+      const int hi = std::min(static_cast<int>(std::floor(std::max(ma, mb))) + 1, m1);
+      if (lo > hi || !(xmajor ? tc.refine->any(i - tc.x0, lo - tc.y0, ie - tc.x0, hi - tc.y0)
+                              : tc.refine->any(lo - tc.x0, i - tc.y0, hi - tc.x0, ie - tc.y0)))
+        continue;
+    }
+    const vint ii = vint(i) + lane_index();
+    const vfloat u = (xsimd::to_float(ii) + vfloat(0.5f) - vfloat(a0)) / vfloat(len);
+    const vfloat s = xsimd::select(u < zero, zero, xsimd::select(one < u, one, u));  // std::clamp
+    const vfloat minor = m_base + s * m_step;
+    const vint j = xmajor ? xsimd::to_int(xsimd::floor(minor)) : xsimd::to_int(xsimd::ceil(minor)) - vint(1);
+    const vimask in = (ii <= vint(i1)) && (j >= vint(m0)) && (j <= vint(m1));
+    if (xsimd::none(in)) continue;
+    const vint rx = (xmajor ? ii : j) - vint(tc.x0), ry = (xmajor ? j : ii) - vint(tc.y0);
+    // tile_index(rx, ry), lanes outside the tile at 0
+    const vint ti = xsimd::select(in,
+                                  (((ry >> 1) * vint(kTileSize / 4) + (rx >> 2)) * vint(kLanes)) +
+                                      (((rx >> 1) & vint(1)) * vint(4)) + ((ry & vint(1)) * vint(2)) + (rx & vint(1)),
+                                  vint(0));
+    ti.store_aligned(idx);
+    const vfloat z = vfloat(l.za) + s * vfloat(l.zb - l.za);
+    vmask live = xsimd::bool_cast(in);
+    if (tc.refine) {
+      alignas(64) int32_t r[kLanes];
+      for (int k = 0; k < kLanes; ++k) r[k] = tc.refine->pixel[idx[k]];
+      live = live && xsimd::bool_cast(vint::load_aligned(r) != vint(0));
+    }
+    if constexpr (kTest) live = live && (z <= gather(tb.depth, ti));
+    if (xsimd::none(live)) continue;
+    // shade: raster_line's shade(s), per lane
+    const vfloat q = (one - s) * vfloat(l.wa) + s * vfloat(l.wb);
+    vfloat v[N > 0 ? N : 1];
+    for (int k = 0; k < N; ++k) v[k] = (vfloat(l.va[k]) + s * vfloat(l.vb[k] - l.va[k])) / q;
+    const auto c = call_fragment(prog, v, d, d, live);
+    xsimd::bitwise_cast<vuint>(pack_rgba8(c.r, c.g, c.b, c.a)).store_aligned(c8);
+    if constexpr (kFloat) c.r.store_aligned(cf[0]), c.g.store_aligned(cf[1]), c.b.store_aligned(cf[2]), c.a.store_aligned(cf[3]);
+    if constexpr (kWrite) z.store_aligned(zs);
+    alignas(64) int32_t on[kLanes];
+    xsimd::select(xsimd::bool_cast(live), vint(1), vint(0)).store_aligned(on);
+    for (int k = 0; k < kLanes; ++k) {
+      if (!on[k]) continue;
+      const int p = idx[k];
+      tb.colour8[p] = c8[k];
+      if constexpr (kFloat)
+        for (int ch = 0; ch < 4; ++ch) tb.colourf[ch][p] = cf[ch][k];
+      if constexpr (kWrite) tb.depth[p] = zs[k];
+    }
+  }
+}
+}  // namespace detail
+
 /// Rasterizes a 1-pixel line into the tile. The major axis is stepped one pixel
 /// centre at a time over the half-open span [start, end) of the segment (segments
 /// sharing an end point draw it once), and the minor coordinate picks the pixel it
@@ -583,6 +665,12 @@ void raster_line(const P& prog, const LineSetup<N>& line, const TileContext& tc)
     }
     if (kWrite && depth) tb.depth[idx] = z;
   };
+  if constexpr (!kRef) {
+    if (!l.smooth) {
+      detail::line_steps<P, N, kTest, kWrite, kFloat>(prog, l, tc, xmajor, a0, len, i0, i1);
+      return;
+    }
+  }
   const auto minor_at = [&](int i) {  // as in the loop below
     const float s = std::clamp((float(i) + 0.5f - a0) / len, 0.f, 1.f);
     return xmajor ? l.ya + s * dy : l.xa + s * dx;
