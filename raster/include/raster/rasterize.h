@@ -107,7 +107,7 @@ struct DepthOps {
 
 namespace detail {
 
-inline const vfloat& lane_dx() {
+[[gnu::always_inline]] inline const vfloat& lane_dx() {
   static const vfloat v = [] {
     alignas(64) float a[kLanes];
     for (int i = 0; i < kLanes; ++i) a[i] = float(kLaneX[i]);
@@ -115,7 +115,7 @@ inline const vfloat& lane_dx() {
   }();
   return v;
 }
-inline const vfloat& lane_dy() {
+[[gnu::always_inline]] inline const vfloat& lane_dy() {
   static const vfloat v = [] {
     alignas(64) float a[kLanes];
     for (int i = 0; i < kLanes; ++i) a[i] = float(kLaneY[i]);
@@ -123,7 +123,7 @@ inline const vfloat& lane_dy() {
   }();
   return v;
 }
-inline const vint& lane_index() {  // 0, 1, ..., kLanes - 1
+[[gnu::always_inline]] inline const vint& lane_index() {  // 0, 1, ..., kLanes - 1
   static const vint v = [] {
     alignas(64) int32_t a[kLanes];
     for (int i = 0; i < kLanes; ++i) a[i] = i;
@@ -131,7 +131,7 @@ inline const vint& lane_index() {  // 0, 1, ..., kLanes - 1
   }();
   return v;
 }
-inline const vint& lane_dxi() {
+[[gnu::always_inline]] inline const vint& lane_dxi() {
   static const vint v = [] {
     alignas(64) int32_t a[kLanes];
     for (int i = 0; i < kLanes; ++i) a[i] = int32_t(kLaneX[i]);
@@ -139,7 +139,7 @@ inline const vint& lane_dxi() {
   }();
   return v;
 }
-inline const vint& lane_dyi() {
+[[gnu::always_inline]] inline const vint& lane_dyi() {
   static const vint v = [] {
     alignas(64) int32_t a[kLanes];
     for (int i = 0; i < kLanes; ++i) a[i] = int32_t(kLaneY[i]);
@@ -171,7 +171,7 @@ inline void store_attrs(const TriSetup<N>& t, float* a) {
 /// The planes of each lane's triangle from the deferred attribute buffer, lane l's
 /// at attrs + off[l] (store_attrs' layout).
 template <int N>
-inline LanePlanes<N> gather_planes(const float* attrs, const vint& off) {
+[[gnu::always_inline]] inline LanePlanes<N> gather_planes(const float* attrs, const vint& off) {
   LanePlanes<N> p;
   p.x0 = gather(attrs, off), p.y0 = gather(attrs + 1, off);
   for (int k = 0; k < 3; ++k) p.w[k] = gather(attrs + 2 + k, off);
@@ -181,7 +181,7 @@ inline LanePlanes<N> gather_planes(const float* attrs, const vint& off) {
 }
 
 template <int N>
-inline LanePlanes<N> broadcast_planes(const TriSetup<N>& t) {
+[[gnu::always_inline]] inline LanePlanes<N> broadcast_planes(const TriSetup<N>& t) {
   LanePlanes<N> p;
   p.x0 = vfloat(t.x0), p.y0 = vfloat(t.y0);
   p.w[0] = vfloat(t.w.q0), p.w[1] = vfloat(t.w.qx), p.w[2] = vfloat(t.w.qy);

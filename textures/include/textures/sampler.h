@@ -47,7 +47,7 @@ struct Sampler {
 
 /// log2 for a LOD: exact, or lanes::log2Fast.
 template <class F>
-inline F lodLog2(F x, bool fast) {
+[[gnu::always_inline]] inline F lodLog2(F x, bool fast) {
   return fast ? lanes::log2Fast(x) : lanes::log2(x);
 }
 
