@@ -46,12 +46,13 @@ void BM_RefineMask(benchmark::State& state, const std::string& name) {
   scene->set_render_settings(rs);
   scene->record(r, frame, img.target(), 1.0);
   frame.render(r);
-  std::vector<uint8_t> uniform(size_t(frame.tiles())), mask(size_t(img.width) * img.height);
+  std::vector<uint8_t> uniform(size_t(frame.tiles()));
+  raster::PixelMask mask;
   for (int i = 0; i < frame.tiles(); ++i) uniform[size_t(i)] = !frame.touched(i);
   tbb::task_arena one(1);
   for (auto _ : state) {
     one.execute([&] {
-      scenes::refine_mask(img.rgba8.data(), img.width, img.height, img.width, 4, mask.data(), uniform.data(),
+      scenes::refine_mask(img.rgba8.data(), img.width, img.height, img.width, 4, mask, uniform.data(),
                           raster::kTileSize);
     });
     benchmark::ClobberMemory();

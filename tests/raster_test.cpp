@@ -19,6 +19,7 @@ using raster::ClearValues;
 using raster::CullMode;
 using raster::DrawState;
 using raster::Frame;
+using raster::PixelMask;
 using raster::Renderer;
 using raster::RenderTarget;
 
@@ -769,7 +770,8 @@ TEST(Raster, RefinedSamplesWriteOnlyTheirPixels) {
       f.begin(p->target(W, H), kClear, fo);
       s.draw(r, f);
       raster::SampleSums sums;
-      sums.refine = p == &part ? refine.data() : nullptr;
+      const PixelMask mask = PixelMask::from_bytes(refine.data(), W, H);
+      sums.refine = p == &part ? &mask : nullptr;
       f.render_offsets(r, four, 0.5f, sums);
     }
     int written = 0;
@@ -814,7 +816,8 @@ TEST(Raster, RefinedLinesDrawTheirSampledPixels) {
     st.smooth_lines = true;
     f.draw_lines(r, LineColour{}, std::span(v), std::span(idx).subspan(48), st);
     raster::SampleSums sums;
-    sums.refine = refine;
+    const PixelMask mask = refine ? PixelMask::from_bytes(refine, W, H) : PixelMask{};
+    sums.refine = refine ? &mask : nullptr;
     f.render_offsets(r, four, 0.5f, sums);
   };
   Planes full(W * H);
@@ -864,9 +867,22 @@ TEST(Raster, RefineTileListsPacketsAndBlocks) {
   std::vector<uint8_t> img(size_t(W) * H, 0);
   img[size_t(65) * W + 70] = 1;  // tile-relative (6, 1)
   img[size_t(69) * W + 99] = 1;  // (35, 5), the tile's last pixel
+  const PixelMask m = PixelMask::from_bytes(img.data(), W, H);
+  ASSERT_EQ(m.tiles_x, 2);
+  ASSERT_EQ(m.tiles_y, 2);
+  EXPECT_EQ(m.tile_any, (std::vector<uint8_t>{0, 0, 0, 1}));
   auto t = std::make_unique<raster::RefineTile>();
-  ASSERT_TRUE(t->build(img.data(), W, H, 64, 64));
+  ASSERT_TRUE(t->build(m, 3));
   EXPECT_EQ(t->npackets, 2);
+  EXPECT_EQ(t->packets[0], raster::tile_index(4, 0));  // the packets in order
+  EXPECT_EQ(t->packets[1], raster::tile_index(32, 4));
+  // every lane of both packets: set exactly at the two pixels
+  for (const int p0 : {raster::tile_index(4, 0), raster::tile_index(32, 4)})
+    for (int l = 0; l < raster::kLanes; ++l) {
+      const raster::TilePixel o = raster::packet_origin(p0);
+      const int x = o.x + raster::kLaneX[l], y = o.y + raster::kLaneY[l];
+      EXPECT_EQ(t->pixel[p0 + l], (x == 6 && y == 1) || (x == 35 && y == 5) ? 0xFF : 0) << x << "," << y;
+    }
   EXPECT_EQ(t->pixel[raster::tile_index(6, 1)], 0xFF);
   EXPECT_EQ(t->pixel[raster::tile_index(35, 5)], 0xFF);
   EXPECT_EQ(t->pixel[raster::tile_index(7, 1)], 0);
@@ -875,5 +891,12 @@ TEST(Raster, RefineTileListsPacketsAndBlocks) {
   EXPECT_FALSE(t->any(8, 0, 31, 63));
   EXPECT_FALSE(t->any(0, 8, 63, 63));
   EXPECT_TRUE(t->any(32, 4, 35, 7));
-  EXPECT_FALSE(t->build(img.data(), W, H, 0, 0));
+  EXPECT_FALSE(t->build(m, 0));
+  EXPECT_EQ(t->npackets, 0);
+  // PixelMask's bits: tile-major words, nothing outside the image
+  EXPECT_TRUE(m.get(70, 65));
+  EXPECT_EQ(m.word(1, 65), uint64_t(1) << 6);
+  EXPECT_EQ(m.rows[size_t(3) * raster::kTileSize + 1], uint64_t(1) << 6);
+  EXPECT_EQ(m.rows[size_t(3) * raster::kTileSize + 5], uint64_t(1) << 35);
+  EXPECT_EQ(std::count_if(m.rows.begin(), m.rows.end(), [](uint64_t w) { return w != 0; }), 2);
 }

@@ -220,8 +220,11 @@ TEST(Quality, RefineMaskIsTheSecondDifferenceTest) {
       if (block && !noisy && w > 2 * block) {
         ASSERT_GT(std::count(uniform.begin(), uniform.end(), 1), 1) << w;
       }
-      std::vector<uint8_t> got(size_t(w) * h, 7);
-      scenes::refine_mask(img.data(), w, h, stride, t, got.data(), block ? uniform.data() : nullptr, block);
+      raster::PixelMask got;
+      got.rows.assign(3, ~uint64_t(0));  // resized and cleared by the call
+      scenes::refine_mask(img.data(), w, h, stride, t, got, block ? uniform.data() : nullptr, block);
+      ASSERT_EQ(got.width, w);
+      ASSERT_EQ(got.height, h);
       const auto at = [&](int x, int y, int c) {
         x = std::clamp(x, 0, w - 1), y = std::clamp(y, 0, h - 1);
         return int(img[size_t(y) * stride + x] >> (8 * c) & 0xFFu);
@@ -233,18 +236,31 @@ TEST(Quality, RefineMaskIsTheSecondDifferenceTest) {
             for (const auto& d : {std::array<int, 2>{1, 0}, std::array<int, 2>{0, 1}, std::array<int, 2>{1, 1},
                                   std::array<int, 2>{1, -1}})
               m = std::max(m, std::abs(at(x - d[0], y - d[1], c) + at(x + d[0], y + d[1], c) - 2 * at(x, y, c)));
-          ASSERT_EQ(int(got[size_t(y) * w + x]), m > t ? 1 : 0) << "w " << w << " t " << t << " block " << block << (noisy ? " noisy" : " flat") << " at " << x << "," << y;
+          ASSERT_EQ(int(got.get(x, y)), m > t ? 1 : 0) << "w " << w << " t " << t << " block " << block << (noisy ? " noisy" : " flat") << " at " << x << "," << y;
         }
+      // each tile's flag: one of its pixels set; no bit outside the image
+      ASSERT_EQ(got.tile_any.size(), size_t(got.tiles_x));  // one row of tiles
+      for (int tx = 0; tx < got.tiles_x; ++tx) {
+        bool any = false;
+        for (int y = 0; y < raster::kTileSize; ++y)
+          for (int x = 0; x < raster::kTileSize; ++x) {
+            const bool bit = got.word(tx, y) >> x & 1u;
+            const bool inside = tx * raster::kTileSize + x < w && y < h;
+            if (!inside) ASSERT_FALSE(bit) << tx << ": " << x << "," << y;
+            any |= bit;
+          }
+        EXPECT_EQ(got.tile_any[size_t(tx)] != 0, any) << tx;
+      }
     }
   }
   // a linear ramp needs no samples, a step does
   std::vector<uint32_t> ramp(16 * 4), step(16 * 4);
   for (int i = 0; i < 64; ++i) ramp[size_t(i)] = uint32_t(i % 16 * 10) * 0x010101u, step[size_t(i)] = i % 16 < 8 ? 0 : 0xFFFFFFu;
-  std::vector<uint8_t> m(64);
-  scenes::refine_mask(ramp.data(), 16, 4, 16, 0, m.data());
-  for (int i = 0; i < 64; ++i) EXPECT_EQ(m[size_t(i)], (i % 16 == 0 || i % 16 == 15) ? 1 : 0) << i;  // ends bend
-  scenes::refine_mask(step.data(), 16, 4, 16, 4, m.data());
-  for (int i = 0; i < 64; ++i) EXPECT_EQ(m[size_t(i)], (i % 16 == 7 || i % 16 == 8) ? 1 : 0) << i;
+  raster::PixelMask m;
+  scenes::refine_mask(ramp.data(), 16, 4, 16, 0, m);
+  for (int i = 0; i < 64; ++i) EXPECT_EQ(m.get(i % 16, i / 16), i % 16 == 0 || i % 16 == 15) << i;  // ends bend
+  scenes::refine_mask(step.data(), 16, 4, 16, 4, m);
+  for (int i = 0; i < 64; ++i) EXPECT_EQ(m.get(i % 16, i / 16), i % 16 == 7 || i % 16 == 8) << i;
 }
 
 // QualitySettings::adaptive: the pixels refine_mask leaves out keep the 1-sample
@@ -261,17 +277,18 @@ TEST(Quality, AdaptiveSamplingRefinesOnlyWhereTheImageBends) {
   q.spp = 16;
   q.adaptive = true;
   const auto adaptive = render("env", w, h, 1.0, q);
-  std::vector<uint8_t> mask(size_t(w) * h);
-  scenes::refine_mask(seed.rgba8.data(), w, h, w, q.adaptive_threshold, mask.data());
+  raster::PixelMask mask;
+  scenes::refine_mask(seed.rgba8.data(), w, h, w, q.adaptive_threshold, mask);
   int refined = 0;
-  for (size_t i = 0; i < mask.size(); ++i) {
-    if (!mask[i]) {
-      ASSERT_EQ(adaptive.rgba8[i], seed.rgba8[i]) << i;
+  for (int i = 0; i < w * h; ++i) {
+    const bool m = mask.get(i % w, i / w);
+    if (!m) {
+      ASSERT_EQ(adaptive.rgba8[size_t(i)], seed.rgba8[size_t(i)]) << i;
     }
-    refined += mask[i];
+    refined += m;
   }
-  EXPECT_GT(refined, int(mask.size()) / 10);  // small: much of it bends
-  EXPECT_LT(refined, int(mask.size()) * 3 / 4);
+  EXPECT_GT(refined, w * h / 10);  // small: much of it bends
+  EXPECT_LT(refined, w * h * 3 / 4);
   const auto dSeed = scenes::compare_images(rgb(seed).data(), truth.data(), w, h);
   const auto dAdaptive = scenes::compare_images(rgb(adaptive).data(), truth.data(), w, h);
   EXPECT_LT(dAdaptive.rms, 0.4 * dSeed.rms) << dAdaptive.rms << " vs " << dSeed.rms;

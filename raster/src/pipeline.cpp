@@ -93,6 +93,8 @@ void Frame::render_offsets(Renderer& r, std::span<const std::array<int32_t, 2>> 
       throw std::invalid_argument("Frame::render_offsets: a sample offset leaves the pixel");
   if ((sums.add || !sums.resolve) && !sums.rgba)
     throw std::invalid_argument("Frame::render_offsets: sums across calls need SampleSums::rgba");
+  if (sums.refine && (sums.refine->width != target_.width || sums.refine->height != target_.height))
+    throw std::invalid_argument("Frame::render_offsets: the refine mask's size is not the target's");
   const Frame* self[1] = {this};
   sample_tiles(r, self, offsets, derivative_scale, sums);
 }
@@ -127,7 +129,7 @@ void Frame::sample_tiles(Renderer& r, std::span<const Frame* const> frames,
       const int x0 = tile % f0.tiles_x_ * kTileSize, y0 = tile / f0.tiles_x_ * kTileSize;
       const int w = std::min(kTileSize, out.width - x0), h = std::min(kTileSize, out.height - y0);
       // adaptive: nothing to sample leaves the target's pixels as they are
-      if (sums.refine && !refine.build(sums.refine, out.width, out.height, x0, y0)) continue;
+      if (sums.refine && !refine.build(*sums.refine, tile)) continue;
       const RefineTile* tile_refine = sums.refine ? &refine : nullptr;
       // the packets the sums are kept for: every one, or the sampled ones
       const auto each_packet = [&](auto&& fn) {

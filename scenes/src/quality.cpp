@@ -55,13 +55,13 @@ const std::array<uint32_t, 16> kFlagBytes = [] {
 #endif
 }  // namespace
 
-void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int threshold, uint8_t* out,
+void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int threshold, raster::PixelMask& out,
                  const uint8_t* uniform, int block) {
   const int t = std::clamp(threshold, 0, 510);
   const Clamped im{rgba8, width, height, stride};
-  // out[y * width + x] for x in [xb, xe)
-  const auto row = [&](int y, int xb, int xe) {
-    uint8_t* o = out + size_t(y) * width;
+  out.resize(width, height);
+  // o[x] = the flag of (x, y) for x in [xb, xe)
+  const auto row = [&](uint8_t* o, int y, int xb, int xe) {
     int x = xb;
 #if defined(__AVX2__)
     if (y > 0 && y + 1 < height && width >= 6) {
@@ -120,28 +120,52 @@ void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int t
   };
   const bool blocks = uniform && block > 0;
   const int bxs = blocks ? (width + block - 1) / block : 0;
-  tbb::parallel_for(tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rg) {
-    for (int y = rg.begin(); y < rg.end(); ++y) {
+  const int padded = out.tiles_x * raster::kTileSize;
+  // a task per row of tiles: it owns their words and flags
+  tbb::parallel_for(tbb::blocked_range<int>(0, out.tiles_y, 1), [&](const tbb::blocked_range<int>& rg) {
+    // a row's flags as bytes (in cache), then packed into the mask's words; the
+    // bytes past the image stay 0
+    static thread_local std::vector<uint8_t> flags;
+    flags.assign(size_t(padded), 0);
+    uint8_t* o = flags.data();
+    const int ty0 = rg.begin(), ty1 = rg.end();
+    for (int y = ty0 * raster::kTileSize; y < std::min(height, ty1 * raster::kTileSize); ++y) {
       // all of y's neighbours in its row of blocks (the border repeats the edge)
       const bool y_inner = blocks && (y == 0 || (y - 1) / block == y / block) &&
                            (y + 1 == height || (y + 1) / block == y / block);
       if (!y_inner) {
-        row(y, 0, width);
-        continue;
+        row(o, y, 0, width);
+      } else {
+        // inside a uniform block every neighbour has the pixel's colour: 0; the runs
+        // of other blocks, and the uniform blocks' first and last columns, computed
+        int from = 0;
+        for (int bx = 0; bx < bxs; ++bx) {
+          if (!uniform[size_t(y / block) * bxs + bx]) continue;
+          const int sx = bx * block, ex = std::min(width, sx + block);
+          const int ix = sx + (sx > 0 ? 1 : 0), iex = ex - (ex < width ? 1 : 0);
+          if (iex <= ix) continue;  // no inner column (squares of 1 or 2 pixels)
+          row(o, y, from, ix);
+          std::memset(o + ix, 0, size_t(iex - ix));
+          from = iex;
+        }
+        row(o, y, from, width);
       }
-      // inside a uniform block every neighbour has the pixel's colour: 0; the runs
-      // of other blocks, and the uniform blocks' first and last columns, computed
-      int from = 0;
-      for (int bx = 0; bx < bxs; ++bx) {
-        if (!uniform[size_t(y / block) * bxs + bx]) continue;
-        const int sx = bx * block, ex = std::min(width, sx + block);
-        const int ix = sx + (sx > 0 ? 1 : 0), iex = ex - (ex < width ? 1 : 0);
-        if (iex <= ix) continue;  // no inner column (squares of 1 or 2 pixels)
-        row(y, from, ix);
-        std::memset(out + size_t(y) * width + ix, 0, size_t(iex - ix));
-        from = iex;
+      for (int tx = 0; tx < out.tiles_x; ++tx) {
+        const uint8_t* b = o + size_t(tx) * raster::kTileSize;
+        uint64_t w = 0;
+#if defined(__AVX2__)
+        const __m256i zero = _mm256_setzero_si256();
+        const auto ne = [&](const uint8_t* p) {  // bit i: p[i] != 0
+          const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+          return uint64_t(~uint32_t(_mm256_movemask_epi8(_mm256_cmpeq_epi8(v, zero))));
+        };
+        w = ne(b) | ne(b + 32) << 32;
+#else
+        for (int i = 0; i < raster::kTileSize; ++i) w |= uint64_t(b[i] != 0) << i;
+#endif
+        out.word(tx, y) = w;
+        if (w) out.tile_any[size_t(y / raster::kTileSize) * out.tiles_x + tx] = 1;
       }
-      row(y, from, width);
     }
   });
 }
@@ -183,18 +207,17 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
     // image, then the pixels where that image bends (refine_mask) are sampled at n x n
     // offsets from the same records: no vertex work, setup or binning per sample.
     static thread_local raster::Frame frame;
-    static thread_local std::vector<uint8_t> refine;
+    static thread_local raster::PixelMask refine;
     rs.frame.sample_offsets = true;
     scene.set_render_settings(rs);
     const raster::RenderTarget target = out.target();
     scene.record(r, frame, target, t);
     frame.render(r);
-    refine.resize(size_t(out.width) * out.height);
     // the tiles no primitive touched hold the clear colour: the mask skips them
     std::vector<uint8_t> uniform(size_t(frame.tiles()));
     for (int i = 0; i < frame.tiles(); ++i) uniform[size_t(i)] = !frame.touched(i);
     r.arena().execute([&] {
-      refine_mask(target.rgba8, target.width, target.height, target.rgba8_stride(), q.adaptive_threshold, refine.data(),
+      refine_mask(target.rgba8, target.width, target.height, target.rgba8_stride(), q.adaptive_threshold, refine,
                   uniform.data(), raster::kTileSize);
     });
     const auto step = [](float v) {  // pixels -> sub-pixel steps inside the pixel
@@ -204,7 +227,7 @@ void render_quality(Scene& scene, raster::Renderer& r, FrameImage& out, double t
     std::vector<std::array<int32_t, 2>> offsets;
     for (const auto& o : rotated_grid(n)) offsets.push_back({step(o[0]), step(o[1])});
     raster::SampleSums s;
-    s.refine = refine.data();
+    s.refine = &refine;
     frame.render_offsets(r, offsets, 1.f / float(n), s);
     if (q.progress) q.progress(q.spp, q.spp);
     return;

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <vector>
 
 #include "raster/fixed_point.h"
 #include "raster/simd.h"
@@ -112,6 +113,66 @@ struct alignas(64) TileBuffers {
   }
 };
 
+/// One bit per pixel of an image, kept tile by tile: kTileSize 64-bit words per
+/// tile (word y: row y of the tile, bit x: its pixel x), tiles row by row, and a
+/// flag per tile that is set when one of its bits is (update_tiles()). Bits outside
+/// the image are 0. Adaptive supersampling's pixels to sample (SampleSums::refine):
+/// a tile's mask is 512 bytes to read, and most tiles are skipped by their flag.
+struct PixelMask {
+  static_assert(kTileSize == 64, "one 64-bit word per tile row");
+  int width = 0, height = 0, tiles_x = 0, tiles_y = 0;
+  std::vector<uint64_t> rows;     ///< tiles_x * tiles_y * kTileSize words
+  std::vector<uint8_t> tile_any;  ///< per tile: a bit of it is set
+
+  /// An all-clear mask of an image of w x h pixels.
+  void resize(int w, int h) {
+    width = w, height = h;
+    tiles_x = (w + kTileSize - 1) / kTileSize, tiles_y = (h + kTileSize - 1) / kTileSize;
+    rows.assign(size_t(tiles_x) * tiles_y * kTileSize, 0);
+    tile_any.assign(size_t(tiles_x) * tiles_y, 0);
+  }
+  /// The word of image row y in tile column tx.
+  uint64_t& word(int tx, int y) { return rows[(size_t(y / kTileSize) * tiles_x + tx) * kTileSize + y % kTileSize]; }
+  uint64_t word(int tx, int y) const {
+    return rows[(size_t(y / kTileSize) * tiles_x + tx) * kTileSize + y % kTileSize];
+  }
+  bool get(int x, int y) const { return word(x / kTileSize, y) >> (x % kTileSize) & 1u; }
+  /// Sets the bit of pixel (x, y), inside the image (tile_any: update_tiles()).
+  void set(int x, int y) { word(x / kTileSize, y) |= uint64_t(1) << (x % kTileSize); }
+  /// tile_any from the words.
+  void update_tiles() {
+    for (size_t t = 0; t < tile_any.size(); ++t) {
+      uint64_t a = 0;
+      for (int y = 0; y < kTileSize; ++y) a |= rows[t * kTileSize + size_t(y)];
+      tile_any[t] = a != 0;
+    }
+  }
+  /// From width*height bytes, nonzero = set.
+  static PixelMask from_bytes(const uint8_t* bytes, int w, int h) {
+    PixelMask m;
+    m.resize(w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        if (bytes[size_t(y) * w + x]) m.set(x, y);
+    m.update_tiles();
+    return m;
+  }
+};
+
+namespace detail {
+/// [n]: the eight lane bytes (0xFF / 0) of a 4x2 packet whose upper row has the
+/// pixel bits n & 15 and whose lower row n >> 4 (bit x: column x).
+inline constexpr auto kPacketLanes = [] {
+  struct Table {
+    uint64_t v[256];
+  } t{};
+  for (int n = 0; n < 256; ++n)
+    for (int l = 0; l < kLanes; ++l)
+      if (n >> (kLaneY[l] * 4 + kLaneX[l]) & 1) t.v[n] |= uint64_t(0xFF) << (8 * l);
+  return t;
+}();
+}  // namespace detail
+
 /// The pixels of one tile that adaptive supersampling samples (TileContext::refine),
 /// with the coarser views the rasterizer skips by.
 struct RefineTile {
@@ -133,51 +194,23 @@ struct RefineTile {
     return false;
   }
 
-  /// From width*height bytes (nonzero: sampled), for the tile at (x0, y0) of an image
-  /// of the given size; false when no pixel of the tile is sampled.
-  bool build(const uint8_t* image, int width, int height, int x0, int y0) {
+  /// From tile `tile` of the mask; false when no pixel of the tile is sampled (pixel[]
+  /// then left as it was: such a tile is not rendered).
+  bool build(const PixelMask& m, int tile) {
     npackets = 0;
     std::memset(rows4, 0, sizeof rows4);
-    const int w = std::min(kTileSize, width - x0), h = std::min(kTileSize, height - y0);
-    const auto at = [&](int x, int y) { return x < w && y < h && image[size_t(y0 + y) * width + x0 + x] != 0; };
-    // whether row y of the tile has a sampled pixel, eight bytes at a time
-    const auto row_any = [&](int y) {
-      const uint8_t* p = image + size_t(y0 + y) * width + x0;
-      uint64_t m = 0;
-      int x = 0;
-      for (; x + 8 <= w; x += 8) {
-        uint64_t v;
-        std::memcpy(&v, p + x, 8);
-        m |= v;
-      }
-      for (; x < w; ++x) m |= p[x];
-      return m != 0;
-    };
-    // most tiles have no sampled pixel: all rows first, their loads independent;
-    // bit y: row y has one
-    static_assert(kTileSize <= 64, "one bit per row");
-    uint64_t rows = 0;
-    for (int y = 0; y < h; ++y) rows |= uint64_t(row_any(y)) << y;
-    if (!rows) return false;  // (pixel[] left as it was: such a tile is not rendered)
+    if (!m.tile_any[size_t(tile)]) return false;
+    const uint64_t* r = m.rows.data() + size_t(tile) * kTileSize;
     std::memset(pixel, 0, sizeof pixel);
-    for (int y = 0; y < h; y += 2) {
-      if (!(rows >> y & 3u)) continue;  // most row pairs
-      for (int x = 0; x < w; x += 4) {
-        if (x + 4 <= w) {  // the common case: nothing to sample in the packet
-          uint32_t a, b = 0;
-          std::memcpy(&a, image + size_t(y0 + y) * width + x0 + x, 4);
-          if (y + 1 < h) std::memcpy(&b, image + size_t(y0 + y + 1) * width + x0 + x, 4);
-          if (!(a | b)) continue;
-        }
-        uint8_t l[kLanes];
-        bool any = false;
-        for (int k = 0; k < kLanes; ++k) {
-          l[k] = at(x + kLaneX[k], y + kLaneY[k]) ? 0xFF : 0;
-          any |= l[k] != 0;
-        }
-        if (!any) continue;
+    for (int y = 0; y < kTileSize; y += 2) {
+      const uint64_t a = r[y], b = r[y + 1];
+      uint64_t any = a | b;
+      while (any) {  // the 4-pixel groups with a set bit, left to right
+        const int x = __builtin_ctzll(any) & ~3;
+        any &= ~(uint64_t(0xF) << x);
+        const uint64_t lanes = detail::kPacketLanes.v[(a >> x & 0xFu) | (b >> x & 0xFu) << 4];
         const int i = tile_index(x, y);
-        std::memcpy(pixel + i, l, kLanes);
+        std::memcpy(pixel + i, &lanes, kLanes);
         rows4[y >> 2] = uint16_t(rows4[y >> 2] | 1u << (x >> 2));
         packets[npackets++] = uint16_t(i);
       }

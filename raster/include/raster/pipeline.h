@@ -49,12 +49,13 @@ struct SampleSums {
   bool add = false;       ///< start from rgba's sums (an earlier call's samples)
   bool resolve = true;    ///< the last call: write the average of `count` to the target
   int count = 0;          ///< samples over all calls (0: this call's)
-  /// Adaptive supersampling: width*height bytes, nonzero = sample this pixel. Only
-  /// these pixels are rasterized, shaded and, at the resolve, written (colour planes
-  /// only); every other pixel of the target keeps what it holds (the 1-sample image),
-  /// and tiles without such a pixel are not rendered at all. Null: every pixel. With
-  /// sums carried across calls, rgba holds meaningful sums at these pixels only.
-  const uint8_t* refine = nullptr;
+  /// Adaptive supersampling: the pixels to sample, a mask of the target's size (its
+  /// tile_any up to date). Only these pixels are rasterized, shaded and, at the
+  /// resolve, written (colour planes only); every other pixel of the target keeps
+  /// what it holds (the 1-sample image), and tiles without such a pixel are not
+  /// rendered at all. Null: every pixel. With sums carried across calls, rgba holds
+  /// meaningful sums at these pixels only.
+  const PixelMask* refine = nullptr;
 };
 
 /// Counters of a frame's input (summed over draws).

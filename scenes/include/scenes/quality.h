@@ -15,6 +15,7 @@
 #include <functional>
 #include <vector>
 
+#include "raster/framebuffer.h"
 #include "scenes/output.h"
 #include "scenes/scene.h"
 
@@ -43,18 +44,19 @@ struct QualitySettings {
 /// evenly spaced positions, and smooth shading is integrated by the midpoint rule.
 std::vector<std::array<float, 2>> rotated_grid(int n);
 
-/// The pixels adaptive supersampling samples: out[y * width + x] = 1 when the
+/// The pixels adaptive supersampling samples: out (resized to the image, its tile
+/// flags updated) has the bit of (x, y) set when the
 /// RGBA8 image (rows `stride` pixels apart) bends at (x, y) by more than `threshold`:
 /// |a + b - 2 c| > threshold for the pixel's value c in R, G or B and its two
 /// neighbours a, b along the row, the column or a diagonal (edge pixels repeated at
-/// the image's border); else 0. The box filter of a pixel equals its centre sample
+/// the image's border); else clear. The box filter of a pixel equals its centre sample
 /// where the image is linear across it (a ramp, a magnified bilinear texture) and
 /// differs where it bends or jumps: edges, lines, band boundaries, minified detail.
 /// uniform (optional): one byte per block x block square of the image, row by row
 /// ((width + block - 1) / block per row), nonzero when every pixel of that square
 /// has one colour (e.g. a tile no primitive touched); their pixels whose
-/// neighbours all lie in the square are then 0 without reading the image.
-void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int threshold, uint8_t* out,
+/// neighbours all lie in the square are then clear without reading the image.
+void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int threshold, raster::PixelMask& out,
                  const uint8_t* uniform = nullptr, int block = 0);
 
 /// Whether n is a perfect square >= 1 (valid spp).
