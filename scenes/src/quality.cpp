@@ -88,7 +88,8 @@ void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int t
                                                    _mm256_cmpeq_epi32(load8(row + x + 1), c)));
         return _mm256_testc_si256(e, _mm256_set1_epi8(-1)) != 0;
       };
-      // After a miss, the next try 16 pixels on (shaded areas miss every time). The
+      // After a miss, the next try 8 pixels on (shaded areas miss every time; 16 cost
+      // toon 10 % more, 4 cost env 10 % more: bench_scenes RefineMask). The
       // last group may write up to 3 pixels past xe: their true values, as the
       // next segment's or a uniform square's (0) would be.
       for (int next_try = x; x < xe && x + 5 <= width; x += 4) {
@@ -98,7 +99,7 @@ void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int t
             x += 4;
             continue;
           }
-          next_try = x + 16;
+          next_try = x + 8;
         }
         const __m256i c2 = _mm256_slli_epi16(load(r1 + x), 1);
         const auto dev = [&](const uint32_t* a, const uint32_t* b) {
