@@ -90,8 +90,8 @@ void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int t
       };
       // After a miss, the next try 8 pixels on (shaded areas miss every time; 16 cost
       // toon 10 % more, 4 cost env 10 % more: bench_scenes RefineMask). The
-      // last group may write up to 3 pixels past xe: their true values, as the
-      // next segment's or a uniform square's (0) would be.
+      // last group may write up to 7 pixels past xe (inside the row): their true
+      // values, as the next segment's or a uniform square's (0) would be.
       for (int next_try = x; x < xe && x + 5 <= width; x += 4) {
         if (x >= next_try && x + 8 <= xe && x + 9 <= width) {
           if (flat8(x)) {
@@ -101,6 +101,29 @@ void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int t
           }
           next_try = x + 8;
         }
+#if defined(__AVX512BW__) && defined(__BMI2__)
+        if (x + 9 <= width) {
+          // eight pixels (32 channels) in 16-bit lanes of a 512-bit register
+          const auto load16 = [](const uint32_t* p) {
+            return _mm512_cvtepu8_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
+          };
+          const __m512i c2 = _mm512_slli_epi16(load16(r1 + x), 1);
+          const auto dev = [&](const uint32_t* a, const uint32_t* b) {
+            return _mm512_abs_epi16(_mm512_sub_epi16(_mm512_add_epi16(load16(a), load16(b)), c2));
+          };
+          __m512i m = dev(r1 + x - 1, r1 + x + 1);
+          m = _mm512_max_epi16(m, dev(r0 + x, r2 + x));
+          m = _mm512_max_epi16(m, dev(r0 + x - 1, r2 + x + 1));
+          m = _mm512_max_epi16(m, dev(r0 + x + 1, r2 + x - 1));
+          // lane 4 p + c: channel c of pixel p; alpha (c = 3) never counts
+          const uint32_t over = _mm512_mask_cmpgt_epi16_mask(0x77777777u, m, _mm512_set1_epi16(int16_t(t)));
+          const uint32_t bits = _pext_u32(over | over >> 1 | over >> 2, 0x11111111u);  // bit p: pixel p
+          std::memcpy(o + x, &kFlagBytes[bits & 15u], 4);
+          std::memcpy(o + x + 4, &kFlagBytes[bits >> 4], 4);
+          x += 4;
+          continue;
+        }
+#endif
         const __m256i c2 = _mm256_slli_epi16(load(r1 + x), 1);
         const auto dev = [&](const uint32_t* a, const uint32_t* b) {
           return _mm256_abs_epi16(_mm256_sub_epi16(_mm256_add_epi16(load(a), load(b)), c2));
