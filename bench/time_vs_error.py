@@ -29,7 +29,10 @@ KNOBS = {
         ("spp4-line-aa", ["--spp", "4", "--line-aa"]),
         ("spp16", ["--spp", "16"]),
         ("adaptive4", ["--spp", "4", "--adaptive"]),
+        # 60 leaves out the two darker band boundaries (steps of 51/255 in blue)
+        ("adaptive4-t60", ["--spp", "4", "--adaptive", "--adaptive-threshold", "60"]),
         ("adaptive9", ["--spp", "9", "--adaptive"]),
+        ("adaptive9-t60", ["--spp", "9", "--adaptive", "--adaptive-threshold", "60"]),
         ("adaptive16", ["--spp", "16", "--adaptive"]),
         ("forward", ["--shading", "forward"]),
         ("deferred", ["--shading", "deferred"]),
