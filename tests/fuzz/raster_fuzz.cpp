@@ -114,7 +114,8 @@ raster::Renderer& renderer(int threads) {
 /// Sample offsets and an optional refine mask (render_offsets instead of render).
 struct Samples {
   std::vector<std::array<int32_t, 2>> offsets;
-  const uint8_t* refine = nullptr;
+  const uint8_t* refine = nullptr;  // width*height bytes, nonzero = sampled
+  raster::PixelMask mask;            // the same as bits (SampleSums::refine)
 };
 
 void render(Target& t, const std::vector<ClipProgram::Vertex>& v, const std::vector<uint32_t>& idx,
@@ -130,7 +131,7 @@ void render(Target& t, const std::vector<ClipProgram::Vertex>& v, const std::vec
   if (!lines.empty()) f.draw_lines(renderer(threads), ClipProgram{}, std::span(v), std::span(lines), st);
   if (samples) {
     raster::SampleSums sums;
-    sums.refine = samples->refine;
+    sums.refine = samples->refine ? &samples->mask : nullptr;
     f.render_offsets(renderer(threads), samples->offsets, 0.5f, sums);
   } else {
     f.render(renderer(threads));
@@ -177,7 +178,10 @@ void check_soup(Reader& in, int W, int H, uint8_t state) {
   }
   std::vector<uint8_t> mask(size_t(W) * H);
   for (size_t i = 0; i < mask.size(); ++i) mask[i] = (i * 7 + (sampleState >> 2)) % 5 == 0;
-  if (((sampleState >> 1) ^ W) & 1) samples.refine = mask.data();
+  if (((sampleState >> 1) ^ W) & 1) {
+    samples.refine = mask.data();
+    samples.mask = raster::PixelMask::from_bytes(mask.data(), W, H);
+  }
   const auto check = [&](const Samples* sp) {
     Target a(W, H), b(W, H);
     render(a, v, idx, st, 1, lines, sp);
