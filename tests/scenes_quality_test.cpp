@@ -17,9 +17,10 @@ namespace {
 
 using Shading = raster::FrameOptions::Shading;
 
-scenes::FrameImage render(const std::string& name, int w, int h, double t, const scenes::QualitySettings& q) {
+scenes::FrameImage render(const std::string& name, int w, int h, double t, const scenes::QualitySettings& q,
+                          int threads = 2) {
   auto s = scenes::make_scene(name, {});
-  raster::Renderer r(2);
+  raster::Renderer r(threads);
   scenes::FrameImage img(w, h, true);
   scenes::render_quality(*s, r, img, t, q);
   return img;
@@ -261,6 +262,20 @@ TEST(Quality, RefineMaskIsTheSecondDifferenceTest) {
   for (int i = 0; i < 64; ++i) EXPECT_EQ(m.get(i % 16, i / 16), i % 16 == 0 || i % 16 == 15) << i;  // ends bend
   scenes::refine_mask(step.data(), 16, 4, 16, 4, m);
   for (int i = 0; i < 64; ++i) EXPECT_EQ(m.get(i % 16, i / 16), i % 16 == 7 || i % 16 == 8) << i;
+}
+
+// Adaptive supersampling gives the same bytes and floats on 1 and 4 threads (its
+// mask and sample passes run on the workers, tile by tile).
+TEST(Quality, AdaptiveSamplingIsTheSameOnAnyThreadCount) {
+  scenes::QualitySettings q;
+  q.spp = 4;
+  q.adaptive = true;
+  for (const std::string name : {"toon", "env"}) {
+    const auto one = render(name, 480, 270, 1.0, q, 1), four = render(name, 480, 270, 1.0, q, 4);
+    EXPECT_EQ(one.rgba8, four.rgba8) << name;
+    EXPECT_EQ(one.rgba32f, four.rgba32f) << name;
+    EXPECT_NE(one.rgba8, render(name, 480, 270, 1.0, {}, 1).rgba8) << name;  // something was refined
+  }
 }
 
 // QualitySettings::adaptive: the pixels refine_mask leaves out keep the 1-sample
