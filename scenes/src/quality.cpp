@@ -93,6 +93,14 @@ void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int t
       // last group may write up to 7 pixels past xe (inside the row): their true
       // values, as the next segment's or a uniform square's (0) would be.
       for (int next_try = x; x < xe && x + 5 <= width; x += 4) {
+        // the largest second difference along the row, the column and both
+        // diagonals through each pixel at x on, dev(a, b) = |a + b - 2 c| per lane
+        const auto four_lines = [&](const auto& dev, const auto& vmax) {
+          auto m = dev(r1 + x - 1, r1 + x + 1);
+          m = vmax(m, dev(r0 + x, r2 + x));
+          m = vmax(m, dev(r0 + x - 1, r2 + x + 1));
+          return vmax(m, dev(r0 + x + 1, r2 + x - 1));
+        };
         if (x >= next_try && x + 8 <= xe && x + 9 <= width) {
           if (flat8(x)) {
             std::memset(o + x, 0, 8);
@@ -111,10 +119,7 @@ void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int t
           const auto dev = [&](const uint32_t* a, const uint32_t* b) {
             return _mm512_abs_epi16(_mm512_sub_epi16(_mm512_add_epi16(load16(a), load16(b)), c2));
           };
-          __m512i m = dev(r1 + x - 1, r1 + x + 1);
-          m = _mm512_max_epi16(m, dev(r0 + x, r2 + x));
-          m = _mm512_max_epi16(m, dev(r0 + x - 1, r2 + x + 1));
-          m = _mm512_max_epi16(m, dev(r0 + x + 1, r2 + x - 1));
+          const __m512i m = four_lines(dev, [](__m512i a, __m512i b) { return _mm512_max_epi16(a, b); });
           // lane 4 p + c: channel c of pixel p; alpha (c = 3) never counts
           const uint32_t over = _mm512_mask_cmpgt_epi16_mask(0x77777777u, m, _mm512_set1_epi16(int16_t(t)));
           const uint32_t bits = _pext_u32(over | over >> 1 | over >> 2, 0x11111111u);  // bit p: pixel p
@@ -128,10 +133,7 @@ void refine_mask(const uint32_t* rgba8, int width, int height, int stride, int t
         const auto dev = [&](const uint32_t* a, const uint32_t* b) {
           return _mm256_abs_epi16(_mm256_sub_epi16(_mm256_add_epi16(load(a), load(b)), c2));
         };
-        __m256i m = dev(r1 + x - 1, r1 + x + 1);
-        m = _mm256_max_epi16(m, dev(r0 + x, r2 + x));
-        m = _mm256_max_epi16(m, dev(r0 + x - 1, r2 + x + 1));
-        m = _mm256_max_epi16(m, dev(r0 + x + 1, r2 + x - 1));
+        const __m256i m = four_lines(dev, [](__m256i a, __m256i b) { return _mm256_max_epi16(a, b); });
         const __m256i over = _mm256_and_si256(_mm256_cmpgt_epi16(m, vt), rgb);
         // one bit per pixel: any of its four 16-bit lanes set
         const __m256i ne = _mm256_xor_si256(_mm256_cmpeq_epi64(over, _mm256_setzero_si256()), _mm256_set1_epi8(-1));
