@@ -858,6 +858,18 @@ TEST(Raster, RenderOffsetsRejectsBadInput) {
     const std::array<int32_t, 2> bad[1] = {o};
     EXPECT_THROW(f.render_offsets(r, bad, 1.f), std::invalid_argument);
   }
+  // a refine mask of another size (the same number of tiles, or fields set by hand)
+  const std::vector<uint8_t> all(size_t(W + 7) * (H + 5), 1);
+  for (const PixelMask& m : {PixelMask::from_bytes(all.data(), W + 7, H + 5), PixelMask::from_bytes(all.data(), W - 1, H),
+                             PixelMask{W, H, 0, 0, {}, {}}}) {
+    raster::SampleSums sums;
+    sums.refine = &m;
+    EXPECT_THROW(f.render_offsets(r, centre, 1.f, sums), std::invalid_argument) << m.width << "x" << m.height;
+  }
+  raster::SampleSums sums;
+  const PixelMask ok = PixelMask::from_bytes(all.data(), W, H);
+  sums.refine = &ok;
+  EXPECT_NO_THROW(f.render_offsets(r, centre, 1.f, sums));
 }
 
 // RefineTile: pixels in packet order, and the 4x4 block rows that let the
@@ -899,4 +911,12 @@ TEST(Raster, RefineTileListsPacketsAndBlocks) {
   EXPECT_EQ(m.rows[size_t(3) * raster::kTileSize + 1], uint64_t(1) << 6);
   EXPECT_EQ(m.rows[size_t(3) * raster::kTileSize + 5], uint64_t(1) << 35);
   EXPECT_EQ(std::count_if(m.rows.begin(), m.rows.end(), [](uint64_t w) { return w != 0; }), 2);
+  // bits outside the image are not taken (set() ignores them; a word set by hand)
+  PixelMask edge = m;
+  edge.set(W, 65), edge.set(70, H), edge.set(-1, 0);
+  EXPECT_EQ(edge.rows, m.rows);
+  edge.rows[size_t(3) * raster::kTileSize + 1] |= uint64_t(1) << 40;  // x = 104 >= W
+  edge.rows[size_t(3) * raster::kTileSize + 6] = ~uint64_t(0);        // y = 70 >= H
+  ASSERT_TRUE(t->build(edge, 3));
+  EXPECT_EQ(t->npackets, 2);
 }

@@ -189,9 +189,11 @@ TEST(Quality, RotatedGridIsOneSamplePerCellColumnAndRow) {
 TEST(Quality, RefineMaskIsTheSecondDifferenceTest) {
   uint32_t seed = 12345u;
   const auto rnd = [&] { return seed = seed * 1664525u + 1013904223u; };
-  for (const int w : {1, 2, 5, 6, 7, 13, 64, 67})
+  const std::array<std::array<int, 2>, 10> sizes = {
+      {{1, 9}, {2, 9}, {5, 9}, {6, 9}, {7, 9}, {13, 9}, {64, 9}, {67, 9}, {130, 140}, {67, 129}}};
+  for (const auto& [w, h] : sizes)
   for (const bool noisy : {true, false}) {
-    const int h = 9, stride = w + 3;
+    const int stride = w + 3;
     std::vector<uint32_t> img(size_t(stride) * h);
     for (auto& p : img) {
       const uint32_t v = rnd(), u = rnd();
@@ -240,17 +242,18 @@ TEST(Quality, RefineMaskIsTheSecondDifferenceTest) {
           ASSERT_EQ(int(got.get(x, y)), m > t ? 1 : 0) << "w " << w << " t " << t << " block " << block << (noisy ? " noisy" : " flat") << " at " << x << "," << y;
         }
       // each tile's flag: one of its pixels set; no bit outside the image
-      ASSERT_EQ(got.tile_any.size(), size_t(got.tiles_x));  // one row of tiles
-      for (int tx = 0; tx < got.tiles_x; ++tx) {
+      ASSERT_TRUE(got.fits(w, h));
+      for (int tile = 0; tile < got.tiles_x * got.tiles_y; ++tile) {
         bool any = false;
         for (int y = 0; y < raster::kTileSize; ++y)
           for (int x = 0; x < raster::kTileSize; ++x) {
-            const bool bit = got.word(tx, y) >> x & 1u;
-            const bool inside = tx * raster::kTileSize + x < w && y < h;
-            if (!inside) ASSERT_FALSE(bit) << tx << ": " << x << "," << y;
+            const bool bit = got.rows[size_t(tile) * raster::kTileSize + size_t(y)] >> x & 1u;
+            const bool inside = tile % got.tiles_x * raster::kTileSize + x < w &&
+                                tile / got.tiles_x * raster::kTileSize + y < h;
+            if (!inside) ASSERT_FALSE(bit) << tile << ": " << x << "," << y;
             any |= bit;
           }
-        EXPECT_EQ(got.tile_any[size_t(tx)] != 0, any) << tx;
+        EXPECT_EQ(got.tile_any[size_t(tile)] != 0, any) << tile;
       }
     }
   }

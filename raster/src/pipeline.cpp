@@ -81,6 +81,8 @@ void Frame::render_samples(Renderer& r, std::span<Frame* const> samples, const S
   }
   if ((sums.add || !sums.resolve) && !sums.rgba)
     throw std::invalid_argument("Frame::render_samples: sums across calls need SampleSums::rgba");
+  if (sums.refine && !sums.refine->fits(out.width, out.height))
+    throw std::invalid_argument("Frame::render_samples: the refine mask's size is not the target's");
   sample_tiles(r, samples, {}, 0.f, sums);
 }
 
@@ -93,7 +95,7 @@ void Frame::render_offsets(Renderer& r, std::span<const std::array<int32_t, 2>> 
       throw std::invalid_argument("Frame::render_offsets: a sample offset leaves the pixel");
   if ((sums.add || !sums.resolve) && !sums.rgba)
     throw std::invalid_argument("Frame::render_offsets: sums across calls need SampleSums::rgba");
-  if (sums.refine && (sums.refine->width != target_.width || sums.refine->height != target_.height))
+  if (sums.refine && !sums.refine->fits(target_.width, target_.height))
     throw std::invalid_argument("Frame::render_offsets: the refine mask's size is not the target's");
   const Frame* self[1] = {this};
   sample_tiles(r, self, offsets, derivative_scale, sums);

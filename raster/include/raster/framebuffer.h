@@ -137,8 +137,16 @@ struct PixelMask {
     return rows[(size_t(y / kTileSize) * tiles_x + tx) * kTileSize + y % kTileSize];
   }
   bool get(int x, int y) const { return word(x / kTileSize, y) >> (x % kTileSize) & 1u; }
-  /// Sets the bit of pixel (x, y), inside the image (tile_any: update_tiles()).
-  void set(int x, int y) { word(x / kTileSize, y) |= uint64_t(1) << (x % kTileSize); }
+  /// Sets the bit of pixel (x, y) (tile_any: update_tiles()); nothing outside the image.
+  void set(int x, int y) {
+    if (x >= 0 && x < width && y >= 0 && y < height) word(x / kTileSize, y) |= uint64_t(1) << (x % kTileSize);
+  }
+  /// Whether the planes have the sizes of a w x h image (resize(w, h)).
+  bool fits(int w, int h) const {
+    return width == w && height == h && tiles_x == (w + kTileSize - 1) / kTileSize &&
+           tiles_y == (h + kTileSize - 1) / kTileSize && rows.size() == size_t(tiles_x) * tiles_y * kTileSize &&
+           tile_any.size() == size_t(tiles_x) * tiles_y;
+  }
   /// tile_any from the words.
   void update_tiles() {
     for (size_t t = 0; t < tile_any.size(); ++t) {
@@ -195,15 +203,19 @@ struct RefineTile {
   }
 
   /// From tile `tile` of the mask; false when no pixel of the tile is sampled (pixel[]
-  /// then left as it was: such a tile is not rendered).
+  /// then left as it was: such a tile is not rendered). Bits outside the image, if
+  /// any, are not taken.
   bool build(const PixelMask& m, int tile) {
     npackets = 0;
     std::memset(rows4, 0, sizeof rows4);
     if (!m.tile_any[size_t(tile)]) return false;
     const uint64_t* r = m.rows.data() + size_t(tile) * kTileSize;
+    const int w = std::min(kTileSize, m.width - tile % m.tiles_x * kTileSize);
+    const int h = std::min(kTileSize, m.height - tile / m.tiles_x * kTileSize);
+    const uint64_t inside = w >= kTileSize ? ~uint64_t(0) : (uint64_t(1) << w) - 1;
     std::memset(pixel, 0, sizeof pixel);
-    for (int y = 0; y < kTileSize; y += 2) {
-      const uint64_t a = r[y], b = r[y + 1];
+    for (int y = 0; y < h; y += 2) {
+      const uint64_t a = r[y] & inside, b = y + 1 < h ? r[y + 1] & inside : 0;
       uint64_t any = a | b;
       while (any) {  // the 4-pixel groups with a set bit, left to right
         const int x = __builtin_ctzll(any) & ~3;

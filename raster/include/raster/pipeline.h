@@ -447,7 +447,8 @@ class Frame {
   /// rgba8 from it, depth the first sample's. The frames must shade float colours
   /// (float_colour()); their other targets are not written. Throws
   /// std::invalid_argument when the frames' sizes differ, one shades 8-bit colours,
-  /// or sums carried across calls have no SampleSums::rgba.
+  /// sums carried across calls have no SampleSums::rgba, or a refine mask is not of
+  /// the target's size.
   static void render_samples(Renderer& r, std::span<Frame* const> samples, const SampleSums& sums = {});
 
   /// Supersampling from this one recorded frame (FrameOptions::sample_offsets needed;
@@ -455,7 +456,8 @@ class Frame {
   /// offsets[k] (sub-pixel steps from the pixel centre, each in [-128, 127]) instead
   /// of from frame k, and the derivatives scaled by derivative_scale. Vertex work,
   /// clipping, setup and binning are done once for all samples. Throws
-  /// std::invalid_argument for a frame without sample offsets or an offset out of range.
+  /// std::invalid_argument for a frame without sample offsets, an offset out of range
+  /// or a refine mask not of the target's size.
   void render_offsets(Renderer& r, std::span<const std::array<int32_t, 2>> offsets, float derivative_scale,
                       const SampleSums& sums = {}) const;
 
