@@ -790,6 +790,53 @@ TEST(Raster, RefinedSamplesWriteOnlyTheirPixels) {
   }
 }
 
+// Aliased lines are stepped eight pixels per packet (detail::line_steps), the
+// reference mode steps them one at a time (raster_line's scalar loop; LineColour's
+// double instance returns its float varyings as they are): the same pixels, colours
+// and depths, for a fan at every slope and both directions over a triangle they
+// cross in depth, through several tiles, at the pixel centres and at four offsets.
+TEST(Raster, AliasedLinePacketsDrawTheScalarLoopsPixels) {
+  using namespace offsets;
+  Renderer r(2);
+  std::vector<ClipColour::Vertex> v{px(20.f, 10.f, W, H, -0.2f, 0.f, 1.f, 0.f), px(240.f, 30.f, W, H, 0.3f, 0.f, 1.f, 0.f),
+                                    px(60.f, 120.f, W, H, 0.1f, 0.f, 1.f, 0.f)};
+  std::vector<uint32_t> ti{0, 1, 2}, li;
+  for (int k = 0; k < 64; ++k) {
+    const float a = 0.0982f * float(k) + 0.013f, x = 128.3f + 150.f * std::cos(a), y = 64.6f + 150.f * std::sin(a);
+    const uint32_t b = uint32_t(v.size());
+    // every other line drawn outwards, the others inwards; depths from -0.6 to 0.6
+    const auto inner = px(128.3f, 64.6f, W, H, -0.6f, float(k % 3) * 0.5f, 0.f, 1.f);
+    const auto outer = px(x, y, W, H, 0.6f, 1.f, float(k % 5) * 0.25f, 0.f);
+    v.push_back(k % 2 ? inner : outer), v.push_back(k % 2 ? outer : inner);
+    li.insert(li.end(), {b, b + 1});
+  }
+  const std::vector<std::array<int32_t, 2>> four = {{-64, -64}, {64, -64}, {-64, 64}, {64, 64}};
+  for (const bool at_offsets : {false, true}) {
+    Planes planes[2] = {Planes(W * H), Planes(W * H)};
+    for (int ref = 0; ref < 2; ++ref) {
+      FrameOptions fo;
+      fo.reference = ref == 1;
+      fo.sample_offsets = at_offsets;
+      Frame f;
+      f.begin(planes[ref].target(W, H), kClear, fo);
+      DrawState st;
+      st.cull = CullMode::kNone;
+      f.draw(r, ClipColour{}, std::span(v).subspan(0, 3), std::span(ti), st);
+      f.draw_lines(r, LineColour{}, std::span(v), std::span(li), st);
+      if (at_offsets)
+        f.render_offsets(r, four, 0.5f);
+      else
+        f.render(r);
+    }
+    EXPECT_EQ(planes[0].rgba8, planes[1].rgba8) << at_offsets;
+    EXPECT_EQ(planes[0].rgbaf, planes[1].rgbaf) << at_offsets;
+    EXPECT_EQ(planes[0].depth, planes[1].depth) << at_offsets;
+    int drawn = 0;  // the lines' blue or red pixels
+    for (size_t i = 0; i < planes[0].rgba8.size(); ++i) drawn += (planes[0].rgba8[i] & 0xFF) > 64u;
+    EXPECT_GT(drawn, 4000) << at_offsets;
+  }
+}
+
 // Lines under a sparse refine mask (raster_line skips four steps at a time when no
 // pixel they can draw is sampled): a fan of aliased and smooth lines at every slope,
 // both directions, through several tiles; the mask holds every 13th pixel a line
