@@ -250,7 +250,9 @@ TEST(Quality, RefineMaskIsTheSecondDifferenceTest) {
             const bool bit = got.rows[size_t(tile) * raster::kTileSize + size_t(y)] >> x & 1u;
             const bool inside = tile % got.tiles_x * raster::kTileSize + x < w &&
                                 tile / got.tiles_x * raster::kTileSize + y < h;
-            if (!inside) ASSERT_FALSE(bit) << tile << ": " << x << "," << y;
+            if (!inside) {
+              ASSERT_FALSE(bit) << tile << ": " << x << "," << y;
+            }
             any |= bit;
           }
         EXPECT_EQ(got.tile_any[size_t(tile)] != 0, any) << tile;

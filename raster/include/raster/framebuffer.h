@@ -62,6 +62,11 @@ inline constexpr int tile_index(int x, int y) {
   return ((y >> 1) * (kTileSize / 4) + (x >> 2)) * kLanes + ((x >> 1) & 1) * 4 + (y & 1) * 2 + (x & 1);
 }
 static_assert(kLanes == 8, "tile_index assumes 8-lane packets (4x2 pixels)");
+/// tile_index() per lane.
+inline vint tile_index(const vint& x, const vint& y) {
+  return ((y >> 1) * vint(kTileSize / 4) + (x >> 2)) * vint(kLanes) + ((x >> 1) & vint(1)) * vint(4) +
+         (y & vint(1)) * vint(2) + (x & vint(1));
+}
 
 /// Pixel offsets of lane l within its 4x2 packet, in the order tile_index() lays out.
 inline constexpr int kLaneX[kLanes] = {0, 1, 0, 1, 2, 3, 2, 3};
@@ -132,10 +137,9 @@ struct PixelMask {
     tile_any.assign(size_t(tiles_x) * tiles_y, 0);
   }
   /// The word of image row y in tile column tx.
-  uint64_t& word(int tx, int y) { return rows[(size_t(y / kTileSize) * tiles_x + tx) * kTileSize + y % kTileSize]; }
-  uint64_t word(int tx, int y) const {
-    return rows[(size_t(y / kTileSize) * tiles_x + tx) * kTileSize + y % kTileSize];
-  }
+  uint64_t& word(int tx, int y) { return rows[word_index(tx, y)]; }
+  uint64_t word(int tx, int y) const { return rows[word_index(tx, y)]; }
+  size_t word_index(int tx, int y) const { return (size_t(y / kTileSize) * tiles_x + tx) * kTileSize + y % kTileSize; }
   bool get(int x, int y) const { return word(x / kTileSize, y) >> (x % kTileSize) & 1u; }
   /// Sets the bit of pixel (x, y) (tile_any: update_tiles()); nothing outside the image.
   void set(int x, int y) {

@@ -499,25 +499,33 @@ struct LineSetup {
 };
 
 namespace detail {
+/// Adaptive: whether line steps i..ie may draw a pixel that TileContext::refine
+/// samples, from the minor coordinates ma, mb of steps i and ie. The minor
+/// coordinate is monotonic in i, and a step draws rows (columns) floor(m) - 1 ...
+/// floor(m) + 1 at most (aliased or smooth).
+inline bool line_steps_sampled(const TileContext& tc, bool xmajor, int i, int ie, float ma, float mb) {
+  const int m0 = xmajor ? tc.y0 : tc.x0, m1 = xmajor ? tc.y1 : tc.x1;
+  const int lo = std::max(static_cast<int>(std::floor(std::min(ma, mb))) - 1, m0);
+  const int hi = std::min(static_cast<int>(std::floor(std::max(ma, mb))) + 1, m1);
+  return lo <= hi && (xmajor ? tc.refine->any(i - tc.x0, lo - tc.y0, ie - tc.x0, hi - tc.y0)
+                             : tc.refine->any(lo - tc.x0, i - tc.y0, hi - tc.x0, ie - tc.y0));
+}
+
 /// The aliased steps i0..i1 of raster_line (its loop, as set up there), eight
 /// consecutive steps per packet: each lane does the scalar step's arithmetic, the
 /// same operations in the same order (the images of every scene and mode came out
 /// the same bytes and floats as with the scalar loop). The steps of a packet hold
 /// distinct pixels (distinct major coordinates), so their depth tests and writes do
 /// not interact. The smooth lines and the reference keep the scalar loop.
-template <class P, int N, bool kTest, bool kWrite, bool kFloat>
+template <class P, int N, bool kTest, bool kWrite, bool kFloat, class MinorAt>
 void line_steps(const P& prog, const LineSetup<N>& l, const TileContext& tc, bool xmajor, float a0, float len,
-                int i0, int i1) {
+                int i0, int i1, const MinorAt& minor_at) {
   constexpr int K = P::kDerivatives > 0 ? P::kDerivatives : 1;
   TileBuffers& tb = *tc.tb;
   const float dx = l.xb - l.xa, dy = l.yb - l.ya;
   const vfloat zero(0.f), one(1.f);
   const vfloat m_base(xmajor ? l.ya : l.xa), m_step(xmajor ? dy : dx);
   const int m0 = xmajor ? tc.y0 : tc.x0, m1 = xmajor ? tc.y1 : tc.x1;  // the tile's minor range
-  const auto minor_at = [&](int i) {  // the scalar minor coordinate of step i
-    const float s = std::clamp((float(i) + 0.5f - a0) / len, 0.f, 1.f);
-    return xmajor ? l.ya + s * dy : l.xa + s * dx;
-  };
   vfloat d[K];
   for (auto& v : d) v = zero;
   alignas(64) int32_t idx[kLanes];
@@ -525,16 +533,8 @@ void line_steps(const P& prog, const LineSetup<N>& l, const TileContext& tc, boo
   alignas(64) float zs[kLanes], cf[4][kLanes];
   for (int i = i0; i <= i1; i += kLanes) {
     const int ie = std::min(i + kLanes - 1, i1);
-    if (tc.refine) {
-      // adaptive: the packet skipped when no pixel its steps can draw is sampled
-      // (the minor coordinate is monotonic in i; a step draws floor(m) or ceil(m) - 1)
-      const float ma = minor_at(i), mb = minor_at(ie);
-      const int lo = std::max(static_cast<int>(std::floor(std::min(ma, mb))) - 1, m0);
-      const int hi = std::min(static_cast<int>(std::floor(std::max(ma, mb))) + 1, m1);
-      if (lo > hi || !(xmajor ? tc.refine->any(i - tc.x0, lo - tc.y0, ie - tc.x0, hi - tc.y0)
-                              : tc.refine->any(lo - tc.x0, i - tc.y0, hi - tc.x0, ie - tc.y0)))
-        continue;
-    }
+    // adaptive: the packet skipped when no pixel its steps can draw is sampled
+    if (tc.refine && !line_steps_sampled(tc, xmajor, i, ie, minor_at(i), minor_at(ie))) continue;
     const vint ii = vint(i) + lane_index();
     const vfloat u = (xsimd::to_float(ii) + vfloat(0.5f) - vfloat(a0)) / vfloat(len);
     const vfloat s = xsimd::select(u < zero, zero, xsimd::select(one < u, one, u));  // std::clamp
@@ -542,12 +542,9 @@ void line_steps(const P& prog, const LineSetup<N>& l, const TileContext& tc, boo
     const vint j = xmajor ? xsimd::to_int(xsimd::floor(minor)) : xsimd::to_int(xsimd::ceil(minor)) - vint(1);
     const vimask in = (ii <= vint(i1)) && (j >= vint(m0)) && (j <= vint(m1));
     if (xsimd::none(in)) continue;
-    const vint rx = (xmajor ? ii : j) - vint(tc.x0), ry = (xmajor ? j : ii) - vint(tc.y0);
-    // tile_index(rx, ry), lanes outside the tile at 0
-    const vint ti = xsimd::select(in,
-                                  (((ry >> 1) * vint(kTileSize / 4) + (rx >> 2)) * vint(kLanes)) +
-                                      (((rx >> 1) & vint(1)) * vint(4)) + ((ry & vint(1)) * vint(2)) + (rx & vint(1)),
-                                  vint(0));
+    // the lanes' tile indices, those outside the tile at 0
+    const vint ti =
+        xsimd::select(in, tile_index((xmajor ? ii : j) - vint(tc.x0), (xmajor ? j : ii) - vint(tc.y0)), vint(0));
     ti.store_aligned(idx);
     const vfloat z = vfloat(l.za) + s * vfloat(l.zb - l.za);
     vmask live = xsimd::bool_cast(in);
@@ -665,29 +662,21 @@ void raster_line(const P& prog, const LineSetup<N>& line, const TileContext& tc)
     }
     if (kWrite && depth) tb.depth[idx] = z;
   };
-  if constexpr (!kRef) {
-    if (!l.smooth) {
-      detail::line_steps<P, N, kTest, kWrite, kFloat>(prog, l, tc, xmajor, a0, len, i0, i1);
-      return;
-    }
-  }
   const auto minor_at = [&](int i) {  // as in the loop below
     const float s = std::clamp((float(i) + 0.5f - a0) / len, 0.f, 1.f);
     return xmajor ? l.ya + s * dy : l.xa + s * dx;
   };
+  if constexpr (!kRef) {
+    if (!l.smooth) {
+      detail::line_steps<P, N, kTest, kWrite, kFloat>(prog, l, tc, xmajor, a0, len, i0, i1, minor_at);
+      return;
+    }
+  }
   for (int i = i0; i <= i1; ++i) {
     if (tc.refine && ((i - i0) & 3) == 0) {
-      // adaptive: four steps at a time skipped when no pixel they can draw is
-      // sampled. The minor coordinate m is monotonic in i, and a step draws rows
-      // (columns) floor(m) - 1 ... floor(m) + 1 at most (aliased or smooth).
+      // adaptive: four steps at a time skipped when no pixel they can draw is sampled
       const int ie = std::min(i + 3, i1);
-      const float ma = minor_at(i), mb = minor_at(ie);
-      const int m0 = xmajor ? tc.y0 : tc.x0, m1 = xmajor ? tc.y1 : tc.x1;
-      const int lo = std::max(static_cast<int>(std::floor(std::min(ma, mb))) - 1, m0);
-      const int hi = std::min(static_cast<int>(std::floor(std::max(ma, mb))) + 1, m1);
-      const bool any = lo <= hi && (xmajor ? tc.refine->any(i - tc.x0, lo - tc.y0, ie - tc.x0, hi - tc.y0)
-                                           : tc.refine->any(lo - tc.x0, i - tc.y0, hi - tc.x0, ie - tc.y0));
-      if (!any) {
+      if (!detail::line_steps_sampled(tc, xmajor, i, ie, minor_at(i), minor_at(ie))) {
         i = ie;
         continue;
       }
