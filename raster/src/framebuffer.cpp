@@ -17,17 +17,41 @@ struct RowOrder {
 };
 }  // namespace
 
-void fill_tile(const RenderTarget& target, const ClearValues& cv, int x0, int y0) {
+void fill_tile(const RenderTarget& target, const ClearValues& cv, int x0, int y0, bool colour) {
   const int w = std::min(kTileSize, target.width - x0);
   const int h = std::min(kTileSize, target.height - y0);
   const uint32_t c8 = pack_rgba8(cv.colour);
   for (int y = 0; y < h; ++y) {
+    if (!colour) {
+      if (target.depth) std::fill_n(target.depth + size_t(y0 + y) * target.width + x0, w, cv.depth);
+      continue;
+    }
     if (target.rgba8) std::fill_n(target.rgba8 + size_t(y0 + y) * target.rgba8_stride() + x0, w, c8);
     const size_t base = size_t(y0 + y) * target.width + x0;
     if (target.rgba32f)
       for (int x = 0; x < w; ++x)
         for (int c = 0; c < 4; ++c) target.rgba32f[4 * (base + x) + c] = cv.colour[c];
     if (target.depth) std::fill_n(target.depth + base, w, cv.depth);
+  }
+}
+
+void load_tile(TileBuffers& tb, const RenderTarget& target, int x0, int y0) {
+  const int w = std::min(kTileSize, target.width - x0);
+  const int h = std::min(kTileSize, target.height - y0);
+  const size_t stride8 = size_t(target.rgba8_stride());
+  const auto perm = xsimd::make_batch_constant<vuint, RowOrder>();  // its own inverse
+  for (int py = 0; py < h; py += 2) {
+    const uint32_t* row0 = target.rgba8 + size_t(y0 + py) * stride8 + x0;
+    const uint32_t* row1 = py + 1 < h ? row0 + stride8 : nullptr;
+    for (int px = 0; px < w; px += 4) {
+      uint32_t* dst = tb.colour8 + tile_index(px, py);
+      alignas(32) uint32_t lanes[kLanes];
+      vuint::load_aligned(dst).store_aligned(lanes);  // what lies outside stays
+      const int n = std::min(4, w - px);
+      std::memcpy(lanes, row0 + px, 4 * size_t(n));
+      if (row1) std::memcpy(lanes + 4, row1 + px, 4 * size_t(n));
+      xsimd::swizzle(vuint::load_aligned(lanes), perm).store_aligned(dst);
+    }
   }
 }
 

@@ -246,8 +246,13 @@ inline void clear_tile(TileBuffers& tb, const ClearValues& cv, bool float_colour
   if (vis) tb.clear_vis();
 }
 
-/// Writes the clear values into the part of the tile at (x0, y0) inside the target.
-void fill_tile(const RenderTarget& target, const ClearValues& cv, int x0, int y0);
+/// Writes the clear values into the part of the tile at (x0, y0) inside the target
+/// (the depth only, when colour is false).
+void fill_tile(const RenderTarget& target, const ClearValues& cv, int x0, int y0, bool colour = true);
+
+/// Reads the target's RGBA8 colours of the tile at (x0, y0) into tb.colour8 (the
+/// inverse of write_tile's colour copy); pixels outside the target are left as they are.
+void load_tile(TileBuffers& tb, const RenderTarget& target, int x0, int y0);
 
 /// Copies the part of a finished tile at (x0, y0) that lies inside the target.
 void write_tile(const TileBuffers& tb, const RenderTarget& target, int x0, int y0);

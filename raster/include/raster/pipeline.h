@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -93,6 +94,12 @@ struct FrameOptions {
   /// from forward to deferred (the same bytes) and count triangles between pixel
   /// centres as rasterized.
   bool sample_offsets = false;
+  /// Tiles start from the target's RGBA8 colours instead of the clear colour (the
+  /// clear depth still applies), and tiles no draw touches keep them: a background
+  /// filled into the target beforehand. Only for frames of 8-bit colour rendered with
+  /// render() or render_frames(); begin() and render_samples() / render_offsets()
+  /// refuse it otherwise.
+  bool load_colour = false;
 };
 
 /// How one tile is sampled (Frame::shade_tile): which pixels, and where in them.
@@ -289,6 +296,8 @@ class Frame {
 
   /// Starts a new frame; keeps the memory of earlier frames for reuse.
   void begin(const RenderTarget& target, const ClearValues& clear, const FrameOptions& options = {}) {
+    if (options.load_colour && (!target.rgba8 || target.rgba32f || options.float_colour))
+      throw std::invalid_argument("Frame::begin: load_colour needs an 8-bit colour target and no float colour");
     target_ = target;
     clear_ = clear;
     options_ = options;
