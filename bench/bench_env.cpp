@@ -171,6 +171,23 @@ void BM_SkyFaceTiles(benchmark::State& state) {
 }
 BENCHMARK(BM_SkyFaceTiles)->Arg(100)->Arg(103)->Arg(40);
 
+// The same views resampled (textures::resampleCubeFace, what the cube pass does for
+// the sky box face each cube face looks at): the same bytes as BM_SkyFaceTiles' lookups
+// rounded to a colour target (tests/textures_cubemap_test.cpp).
+void BM_SkyFaceResample(benchmark::State& state) {
+  textures::Sampler smp;
+  smp.filter = textures::Filter::Trilinear;
+  const float k = float(state.range(0)) / 100.f / 512.f;
+  const float o = 0.5f - 256.f * k + 0.5f * k;  // pixel centres, as above
+  std::vector<uint32_t> out(512 * 512);
+  for (auto _ : state) {
+    textures::resampleCubeFace(sky(), smp, 0, o, k, o, k, out.data(), 512, 512, 512, true);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * 512 * 512);
+}
+BENCHMARK(BM_SkyFaceResample)->Arg(100)->Arg(103)->Arg(40);
+
 BENCHMARK(BM_EnvFragmentScalar);
 BENCHMARK(BM_EnvFragmentSimd);
 BENCHMARK(BM_PhongFragmentScalar);

@@ -384,6 +384,84 @@ TEST(CubeMap, FaceLookupMatchesTheDirectionLookup) {
   EXPECT_LT(worst, 2e-3f);
 }
 
+// resampleCubeFace is sampleCubeFace per pixel at s = s0 + i ds, t = t0 + j dt with
+// derivatives (ds, 0), (0, dt), rounded as a colour target rounds: the same bytes,
+// for magnified, 1:1, slightly and strongly minified scales (one level, level pairs,
+// the last level), offsets that run off the face (clamped to its border), a width
+// that is not a whole number of packets, a LOD clamp and the fast log2.
+TEST(CubeMap, ResampledFaceEqualsPerPixelLookups) {
+  const CubeMap sky = makeDesertSkyCube(128);
+  const auto unorm8 = [](float c) { return uint32_t(std::fma(std::clamp(c, 0.f, 1.f), 255.f, 0.5f)); };
+  struct Case {
+    Filter filter;
+    float scale, s0, t0, maxLod;
+    bool fastLog2;
+  };
+  const Case cases[] = {{Filter::Trilinear, 0.37f, 0.2f, 0.3f, 1000.f, false},
+                        {Filter::Trilinear, 1.f, 0.f, 0.f, 1000.f, false},
+                        {Filter::Trilinear, 1.07f, -0.05f, 0.1f, 1000.f, false},
+                        {Filter::Trilinear, 2.3f, 0.1f, -0.2f, 1000.f, true},
+                        {Filter::Trilinear, 7.f, 0.f, 0.f, 1000.f, false},
+                        {Filter::Trilinear, 3.1f, 0.3f, 0.3f, 1.f, false},
+                        {Filter::Trilinear, 400.f, 0.f, 0.f, 1000.f, false},
+                        {Filter::Bilinear, 1.7f, 0.6f, 0.9f, 1000.f, false}};
+  constexpr int W = 37, H = 23;
+  int compared = 0;
+  for (const Case& c : cases)
+    for (int face = 0; face < 6; ++face) {
+      Sampler smp;
+      smp.filter = c.filter;
+      smp.maxLod = c.maxLod;
+      smp.fastLog2 = c.fastLog2;
+      const float ds = c.scale / 128.f, dt = -0.9f * ds;  // t running backwards, another scale
+      std::vector<uint32_t> out(size_t(W + 3) * H, 0xDEADBEEFu);
+      resampleCubeFace(sky, smp, face, c.s0, ds, c.t0 + 0.5f, dt, out.data(), W, H, W + 3);
+      for (int j = 0; j < H; ++j) {
+        for (int i0 = 0; i0 < W; i0 += lanes::kWidth) {
+          alignas(64) float s[lanes::kWidth], t[lanes::kWidth];
+          for (int l = 0; l < lanes::kWidth; ++l)
+            s[l] = std::fma(float(i0 + l), ds, c.s0), t[l] = std::fma(float(j), dt, c.t0 + 0.5f);
+          const auto ref = sampleCubeFace(sky, smp, face, vfloat::load_aligned(s), vfloat::load_aligned(t), vfloat(ds),
+                                          vfloat(0.f), vfloat(0.f), vfloat(dt));
+          alignas(64) float r[lanes::kWidth], g[lanes::kWidth], b[lanes::kWidth], a[lanes::kWidth];
+          ref.r.store_aligned(r), ref.g.store_aligned(g), ref.b.store_aligned(b), ref.a.store_aligned(a);
+          for (int l = 0; l < lanes::kWidth && i0 + l < W; ++l) {
+            const uint32_t want = unorm8(r[l]) | unorm8(g[l]) << 8 | unorm8(b[l]) << 16 | unorm8(a[l]) << 24;
+            ASSERT_EQ(out[size_t(j) * (W + 3) + size_t(i0 + l)], want)
+                << "face " << face << " scale " << c.scale << " pixel " << i0 + l << ", " << j;
+            ++compared;
+          }
+        }
+        for (int i = W; i < W + 3; ++i) ASSERT_EQ(out[size_t(j) * (W + 3) + size_t(i)], 0xDEADBEEFu) << "past the row";
+      }
+    }
+  EXPECT_EQ(compared, int(std::size(cases)) * 6 * W * H);
+  // opaque: the same colours, alpha 255 (texels with random alpha)
+  {
+    std::mt19937 rng(5);
+    std::vector<uint32_t> texels(16 * 16);
+    for (auto& t : texels) t = uint32_t(rng());
+    const std::array<const uint32_t*, 6> faces = {texels.data(), texels.data(), texels.data(),
+                                                  texels.data(), texels.data(), texels.data()};
+    const CubeMap noisy = CubeMap::fromFaces(faces, 16);
+    Sampler smp;
+    std::vector<uint32_t> a(size_t(W) * H), b(size_t(W) * H);
+    resampleCubeFace(noisy, smp, 2, 0.1f, 1.3f / 16.f / W, 0.2f, 0.7f / H, a.data(), W, H, W);
+    resampleCubeFace(noisy, smp, 2, 0.1f, 1.3f / 16.f / W, 0.2f, 0.7f / H, b.data(), W, H, W, true);
+    int translucent = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(a[i] & 0xFFFFFFu, b[i] & 0xFFFFFFu);
+      ASSERT_EQ(b[i] >> 24, 0xFFu);
+      translucent += (a[i] >> 24) != 0xFFu;
+    }
+    EXPECT_GT(translucent, W * H / 2);
+  }
+  Sampler nearest;
+  nearest.filter = Filter::Nearest;
+  std::vector<uint32_t> out(64);
+  EXPECT_THROW(resampleCubeFace(sky, nearest, 0, 0.f, 0.1f, 0.f, 0.1f, out.data(), 8, 8, 8), std::invalid_argument);
+}
+
 // lane::windowPairs (row loads and permutes) returns exactly what gatherPair does,
 // whenever it accepts a packet, and accepts every packet of small span.
 TEST(CubeMap, WindowPairsEqualGatheredPairs) {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
@@ -207,6 +208,170 @@ void saveCubeMap(const CubeMap& cube, int level, const std::string& directory) {
     for (int j = 0; j < n; ++j)
       std::copy_n(cube.faceTexels(f, level) + size_t(j) * cube.rowStride(level), n, &px[size_t(j) * n]);
     writeImageRgba8(directory + "/" + kCubeFaceNames[f] + ".png", n, n, px.data(), 4);
+  }
+}
+
+void resampleCubeFace(const CubeMap& c, const Sampler& smp, int face, float s0, float ds, float t0, float dt,
+                      uint32_t* out, int width, int height, size_t stride, bool opaque) {
+  using F = lanes::vfloat;
+  using I = lanes::vint;
+  constexpr int W = lanes::kWidth;
+  if (smp.filter == Filter::Nearest) throw std::invalid_argument("resampleCubeFace: Nearest is not resampled");
+  if (c.empty() || width <= 0 || height <= 0) return;
+  face = std::clamp(face, 0, 5);
+  // sampleCubeFace's level pair and blend for derivatives (ds, 0), (0, dt), computed
+  // on a batch as there
+  int level[2] = {0, 0};
+  float blend = 0.f;
+  if (smp.filter == Filter::Trilinear) {
+    const float n2 = float(c.size(0)) * float(c.size(0));
+    const F lod = detail::lodOfRho2(F(n2) * lanes::max(F(ds) * F(ds), F(dt) * F(dt)), smp.fastLog2);
+    const float maxL = std::min(float(c.levels() - 1), std::max(smp.maxLod, 0.f));
+    const F lam = lanes::clamp(lod, F(0.f), F(maxL));
+    const F l0 = lanes::floor(lam);
+    blend = (lam - l0).get(0);
+    level[0] = int(l0.get(0));
+    level[1] = std::min(level[0] + 1, int(maxL));
+  }
+  const int nlevels = blend > 0.f ? 2 : 1;
+  const int wp = (width + W - 1) / W * W;
+  // per level: the columns' texel pairs and weights, two filtered rows (planar RGBA)
+  struct Level {
+    const int32_t* base;  // texel (-1, -1): index 0 of the bordered layout
+    int32_t rowStride;
+    float size;
+    std::vector<int32_t> x0;
+    std::vector<float> fx;
+    // per packet of W columns: the first texel of a window of W + 1 holding every
+    // pair it reads (the pair of a column at x0 - window, x0 - window + 1), or -1:
+    // wider than that, or running past the level's last texel (gathers then)
+    std::vector<int32_t> window;
+    std::vector<float> rows[2];  // 4 planes of wp
+    int rowOf[2] = {-1, -1};
+  };
+  Level lv[2];
+  for (int k = 0; k < nlevels; ++k) {
+    Level& L = lv[k];
+    L.base = c.texels() + c.offsetTable()[face * kMaxLevels + level[k]];
+    L.rowStride = c.rowStride(level[k]);
+    L.size = float(c.size(level[k]));
+    L.x0.assign(size_t(wp), 0);
+    L.fx.assign(size_t(wp), 0.f);
+    for (int i = 0; i < width; ++i) {
+      // +0.5 = -0.5 to texel centres, +1 for the border (as cubeBilinearAt)
+      const float x = std::fma(std::fma(float(i), ds, s0), L.size, 0.5f);
+      const float xf = std::min(std::max(std::floor(x), 0.f), L.size);
+      L.x0[size_t(i)] = int32_t(xf);
+      L.fx[size_t(i)] = std::clamp(x - xf, 0.f, 1.f);
+    }
+    L.window.assign(size_t(wp / W), -1);
+    for (int i = 0; i < wp; i += W) {
+      const int last = std::min(i + W, width) - 1;  // x0 is monotonic in i
+      const int32_t lo = std::min(L.x0[size_t(i)], L.x0[size_t(last)]), hi = std::max(L.x0[size_t(i)], L.x0[size_t(last)]);
+      const size_t texels = size_t(L.rowStride) * size_t(L.rowStride);  // of the bordered face level
+      if (hi - lo < W && size_t(L.rowStride - 1) * size_t(L.rowStride) + size_t(lo) + W + 1 <= texels)
+        L.window[size_t(i / W)] = lo;
+    }
+    for (auto& r : L.rows) r.assign(size_t(4 * wp), 0.f);
+  }
+  // row r of a level filtered along s into one of its two slots (not `keep`)
+  const auto filtered = [&](Level& L, int r, int keep) -> const float* {
+    for (int k = 0; k < 2; ++k)
+      if (L.rowOf[k] == r) return L.rows[k].data();
+    const int k = keep == 0 ? 1 : 0;
+    float* h = L.rows[k].data();
+    const int32_t* row = L.base + ptrdiff_t(r) * L.rowStride;
+    for (int i = 0; i < wp; i += W) {
+      const I x0 = I::load_unaligned(L.x0.data() + i);
+      const F fx = F::load_unaligned(L.fx.data() + i);
+      I a, b;
+      const int32_t w0 = L.window[size_t(i / W)];
+#if defined(__AVX2__)
+      if constexpr (W == 8) {
+        if (w0 >= 0) {  // two row loads and permutes instead of two gathers
+          const __m256i rel = _mm256_sub_epi32(x0, _mm256_set1_epi32(w0));
+          a = _mm256_permutevar8x32_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + w0)), rel);
+          b = _mm256_permutevar8x32_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + w0 + 1)), rel);
+        } else {
+          a = lane::gather(row, x0), b = lane::gather(row, x0 + I(1));
+        }
+      } else
+#endif
+      {
+        (void)w0;
+        a = lane::gather(row, x0), b = lane::gather(row, x0 + I(1));
+      }
+      lanes::fma(lane::byteOf<F, 0>(b) - lane::byteOf<F, 0>(a), fx, lane::byteOf<F, 0>(a)).store_unaligned(h + i);
+      lanes::fma(lane::byteOf<F, 1>(b) - lane::byteOf<F, 1>(a), fx, lane::byteOf<F, 1>(a)).store_unaligned(h + wp + i);
+      lanes::fma(lane::byteOf<F, 2>(b) - lane::byteOf<F, 2>(a), fx, lane::byteOf<F, 2>(a))
+          .store_unaligned(h + 2 * wp + i);
+      if (!opaque)
+        lanes::fma(lane::byteOf<F, 3>(b) - lane::byteOf<F, 3>(a), fx, lane::byteOf<F, 3>(a))
+            .store_unaligned(h + 3 * wp + i);
+    }
+    L.rowOf[k] = r;
+    return h;
+  };
+  const F k255(255.f);
+  const int nch = opaque ? 3 : 4;
+  for (int j = 0; j < height; ++j) {
+    const float* top[2] = {};
+    const float* bottom[2] = {};
+    float fy[2] = {0.f, 0.f};
+    for (int k = 0; k < nlevels; ++k) {
+      Level& L = lv[k];
+      const float y = std::fma(std::fma(float(j), dt, t0), L.size, 0.5f);
+      const float yf = std::min(std::max(std::floor(y), 0.f), L.size);
+      fy[k] = std::clamp(y - yf, 0.f, 1.f);
+      const int r = int(yf);
+      top[k] = filtered(L, r, -1);
+      const int keep = L.rowOf[0] == r ? 0 : 1;
+      bottom[k] = filtered(L, r + 1, keep);
+    }
+    uint32_t* dst = out + size_t(j) * stride;
+    for (int i = 0; i < wp; i += W) {
+      F v[4];
+      for (int ch = 0; ch < nch; ++ch) {
+        const size_t o = size_t(ch) * size_t(wp) + size_t(i);
+        const F a = F::load_unaligned(top[0] + o);
+        v[ch] = lanes::fma(F::load_unaligned(bottom[0] + o) - a, F(fy[0]), a);
+        if (nlevels == 2) {
+          const F b0 = F::load_unaligned(top[1] + o);
+          const F b = lanes::fma(F::load_unaligned(bottom[1] + o) - b0, F(fy[1]), b0);
+          v[ch] = lanes::fma(b - v[ch], F(blend), v[ch]);
+        }
+      }
+      // The per-lane lookup's toRgba (/ 255), then a colour target's rounding:
+      // trunc(fma(clamp(v / 255, 0, 1), 255, 0.5)). That is floor(v + 0.5) clamped to
+      // [0, 255] unless v + 0.5 lies within 1e-4 of an integer (v / 255 * 255 moves v
+      // by at most 255 * 2^-24 and the fma's rounding adds as much: 3e-5): those
+      // packets, rare, take the division.
+      const auto exact = [&](const F& x) {
+        const F c = lanes::min(lanes::max(x / k255, F(0.f)), F(1.f));
+        return xsimd::batch_cast<int32_t>(lanes::fma(c, k255, F(0.5f)));
+      };
+      I u[4];
+      F k[4];
+      auto near = lanes::vmask(false);
+      for (int ch = 0; ch < nch; ++ch) {
+        const F x = v[ch] + F(0.5f);
+        k[ch] = lanes::floor(x);
+        const F d = x - k[ch];
+        near = near | (d < F(1e-4f)) | (d > F(1.f - 1e-4f));
+      }
+      const bool anyNear = xsimd::any(near);
+      for (int ch = 0; ch < nch; ++ch)
+        u[ch] = anyNear ? exact(v[ch]) : xsimd::batch_cast<int32_t>(lanes::min(lanes::max(k[ch], F(0.f)), k255));
+      const I alpha = opaque ? I(255) : u[3];
+      const I packed = u[0] | (u[1] << 8) | (u[2] << 16) | (alpha << 24);
+      if (i + W <= width) {
+        packed.store_unaligned(reinterpret_cast<int32_t*>(dst + i));
+      } else {
+        alignas(64) int32_t tmp[W];
+        packed.store_aligned(tmp);
+        std::memcpy(dst + i, tmp, sizeof(int32_t) * size_t(width - i));
+      }
+    }
   }
 }
 

@@ -332,4 +332,17 @@ inline lanes::Rgba<F> sampleCubeFace(const CubeMap& c, const Sampler& smp, int f
   return detail::sampleCubeAt(c, smp, face, cc, detail::lodOfRho2(rho2, smp.fastLog2));
 }
 
+/// Axis-aligned affine resampling of one face into an RGBA8 image: texel (i, j) of
+/// `out` (rows `stride` texels apart) is sampleCubeFace(c, smp, face, s, t, ds, 0, 0,
+/// dt) at s = s0 + i ds, t = t0 + j dt, stored with a colour target's rounding
+/// (clamp to [0, 1], * 255 + 0.5, truncated); opaque: alpha 255 whatever the texels'
+/// alpha (a shader returning alpha 1, as the sky box's). The derivatives are constant, so are the
+/// level pair and blend: each source row is filtered along s once, then rows are
+/// blended along t (the same operations in the same order as the per-lane lookup).
+/// What a camera sees of a plane parallel to its image plane, such as the sky box face
+/// a cube-map camera looks at. Bilinear and Trilinear; throws std::invalid_argument
+/// for Nearest.
+void resampleCubeFace(const CubeMap& c, const Sampler& smp, int face, float s0, float ds, float t0, float dt,
+                      uint32_t* out, int width, int height, size_t stride, bool opaque = false);
+
 }  // namespace textures
