@@ -121,6 +121,51 @@ TEST(EnvSkips, SkipsLeaveTheImageByteIdentical) {
   (void)sawFaceSkip;
 }
 
+// The cube faces' sky resampled as a background (EnvSkips::resampleSky, default on)
+// against every box face drawn: the same image up to the rounding of the face
+// coordinates (interpolated per pixel when drawn, affine when resampled), which moves
+// a cube texel by at most 1/255 and a sphere pixel by at most that after the blends.
+// Cube 512 with the sky at 512 (levels 0 and 1 both used: the cube camera's distance
+// to a face is 475..525) and cube 128 with the sky at 512 (minified, levels 2 and 3);
+// bilinear too; at times when the sphere is near the box's axes and between them.
+TEST(EnvSkips, ResampledSkyMatchesTheDrawnOne) {
+  raster::Renderer r(2);
+  struct Case {
+    int cube, sky;
+    const char* filter;
+  };
+  for (const Case& c : {Case{512, 512, "trilinear"}, Case{128, 512, "trilinear"}, Case{512, 256, "bilinear"}})
+    for (double t : {0.0, 1.0, 2.5}) {
+      const auto render = [&](bool resample) {
+        scenes::SceneOptions o;
+        o.cube_size = c.cube;
+        o.texture_size = c.sky;
+        o.filter = c.filter;
+        auto s = scenes::make_env_scene(o);
+        EnvSkips skips;
+        skips.resampleSky = resample;
+        scenes::setEnvSkips(*s, skips);
+        scenes::FrameImage img(640, 360, false);
+        s->render(r, img.target(), t);
+        return img;
+      };
+      const auto a = render(true), b = render(false);
+      int worst = 0;
+      size_t differ = 0;
+      for (size_t i = 0; i < a.rgba8.size(); ++i) {
+        int d = 0;
+        for (int k = 0; k < 4; ++k)
+          d = std::max(d, std::abs(int(a.rgba8[i] >> (8 * k) & 0xFF) - int(b.rgba8[i] >> (8 * k) & 0xFF)));
+        worst = std::max(worst, d);
+        differ += d > 0;
+      }
+      std::printf("cube %d, sky %d, %s, t = %.1f: %zu pixels (%.3f %%) differ, by at most %d/255\n", c.cube, c.sky,
+                  c.filter, t, differ, 100.0 * double(differ) / double(a.rgba8.size()), worst);
+      EXPECT_LE(worst, 1) << c.cube << " " << c.sky << " " << c.filter << " t = " << t;
+      EXPECT_LE(differ, a.rgba8.size() / 100) << c.cube << " " << c.sky << " " << c.filter << " t = " << t;
+    }
+}
+
 // Golden image: tests/data/env_160x90_t1.png, the env scene at 160x90, t = 1, default
 // options (cube 512, procedural desert sky 512, helpers on). A correct image shows the
 // sand dunes below a pale horizon haze in the upper quarter, the green cylinder left

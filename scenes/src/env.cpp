@@ -44,7 +44,7 @@ void renderCubePass(raster::Renderer& r, textures::CubeMap& cube, std::array<ras
                     glm::vec3 centre, uint32_t faceMask, int lastLevel, const raster::FrameOptions& options,
                     const std::function<void(const CubeFacePass&)>& draw, const std::function<void()>& alongside) {
   const int n = cube.size(0);
-  const glm::mat4 proj = cubeFaceProj(0.1f, 1000.f);
+  const glm::mat4 proj = cubeFaceProj(0.1f, 1000.f);  // EnvScene's kCubeNear, kCubeFar
   std::array<raster::Frame*, 6> active{};
   std::array<int, 6> faces{};
   size_t count = 0;
@@ -86,6 +86,9 @@ void renderCubePass(raster::Renderer& r, textures::CubeMap& cube, std::array<ras
 namespace {
 
 constexpr uint32_t kMagenta = 0xFFFF00FFu;
+constexpr glm::vec3 kKnotOffset(15.f, 0.f, 0.f), kCylinderOffset(-15.f, -5.f, 0.f);
+constexpr float kSkyHalf = 500.f;  // BoxGeometry(1000, 1000, 1000) at the origin
+constexpr float kCubeNear = 0.1f, kCubeFar = 1000.f;
 
 glm::vec3 sphereCentre(double t) { return {float(25.0 * std::sin(t / 2)), 5.f, float(25.0 * std::cos(t / 2))}; }
 
@@ -101,6 +104,14 @@ bool sphereMayBeVisible(const glm::mat4& vp, glm::vec3 c, float radius) {
       if (glm::dot(glm::vec3(p), c) + p.w < -radius * len) return false;
     }
   return true;
+}
+
+/// Largest |coordinate| of a mesh's vertices moved by `offset`.
+float maxAbsCoordinate(const std::vector<shading::MeshVertex>& vertices, glm::vec3 offset) {
+  float m = 0.f;
+  for (const auto& v : vertices)
+    for (int a = 0; a < 3; ++a) m = std::max(m, std::abs(v.position[a] + offset[a]));
+  return m;
 }
 
 void fillTexels(textures::CubeMap& cube, int face, int level, uint32_t value) {
@@ -151,6 +162,8 @@ class EnvScene final : public Scene {
       if (box_.indices.size() != 36 || box_.vertices[box_.indices[size_t(6 * face)]].normal != axis)
         throw std::logic_error("env: BoxGeometry's face order is not the cube-face order");
     }
+    objectsExtent_ = std::max(maxAbsCoordinate(knot_.vertices, kKnotOffset),
+                              maxAbsCoordinate(cylinder_.vertices, kCylinderOffset));
     camera_.position = {-10.f, 20.f, 30.f};
     camera_.target = {0.f, 0.f, 0.f};
   }
@@ -228,9 +241,15 @@ class EnvScene final : public Scene {
           if (!(faceMask >> f & 1u)) fillTexels(*cube, f, 0, kMagenta);
       raster::FrameOptions cubeOptions;  // not supersampled: only the shading mode carries over
       cubeOptions.reference = settings_.frame.reference;
+      const bool resample = resampleSkyOk(centre);
+      cubeOptions.load_colour = resample;
       renderCubePass(
           r, *cube, cubeFrames_, centre, faceMask, lastLevel, cubeOptions,
-          [&](const CubeFacePass& p) { drawWorld(r, p.frame, p.viewProj, p.eye, true); }, mainView);
+          [&](const CubeFacePass& p) {
+            if (resample) resampleSkyFace(*cube, p.face, centre);
+            drawWorld(r, p.frame, p.viewProj, p.eye, true, resample ? p.face : -1);
+          },
+          mainView);
       mainRecorded = true;
       if (skips_.poison)
         for (int f = 0; f < 6; ++f)
@@ -255,21 +274,64 @@ class EnvScene final : public Scene {
     std::vector<uint32_t> indices;
   };
 
-  /// Knot, cylinder, sky box and helpers into f; cube = a cube-face pass (cull swapped).
-  void drawWorld(raster::Renderer& r, raster::Frame& f, const glm::mat4& vp, glm::vec3 eye, bool cube) const {
+  /// Whether the cube faces' sky may be resampled (EnvSkips::resampleSky) for a cube
+  /// camera at c. The resampled face is a background the frame loads; drawn, it would
+  /// paint every pixel its triangles cover where the depth test passes, after the knot
+  /// and the cylinder. The same image where (1) the sky box encloses the camera (the
+  /// box's triangles then cover each pixel once: the face paints what no other box
+  /// face covers, as the background), (2) the face's depth is within (near, far)
+  /// (its depth test passes against the clear depth), (3) every knot and cylinder
+  /// vertex is strictly inside the box (their fragments are nearer: the depth along
+  /// the face's axis of a point inside is below the face's). Margins of 0.1 %.
+  bool resampleSkyOk(glm::vec3 c) const {
+    if (!skips_.resampleSky || settings_.frame.reference || sampler_.filter == textures::Filter::Nearest) return false;
+    const float inside = kSkyHalf * 0.999f;
+    float maxC = 0.f;
+    for (int a = 0; a < 3; ++a) maxC = std::max(maxC, std::abs(c[a]));
+    return maxC < inside && objectsExtent_ < inside && kSkyHalf + maxC < kCubeFar * 0.999f &&
+           kSkyHalf - maxC > kCubeNear * 1.001f;
+  }
+
+  /// Face `face` of the sky box, seen by the cube camera at c, resampled into level 0
+  /// of that face of `cube`. Pixel (x, y) of the face looks along d =
+  /// cubeFaceDirection(face, s, t), s = (x + 0.5) / n (t likewise), with d's major
+  /// component +-1; it meets the box face at p = c + lambda d, lambda = h - sign c_a
+  /// (a the face's axis, h the box's half size), and the sky reads
+  /// normalize(p) on the same face at s' = (sc(p) / h + 1) / 2, sc linear:
+  /// s' = 1/2 + (sc(c) + lambda (2 s - 1)) / (2 h), affine in x (t' likewise).
+  void resampleSkyFace(textures::CubeMap& cube, int face, glm::vec3 c) const {
+    const int n = cube.size(0);
+    const int a = face / 2;
+    const double sign = (face & 1) ? -1.0 : 1.0, h = kSkyHalf;
+    const double lambda = h - sign * double(c[a]);
+    glm::vec3 v = c;
+    v[a] = float(sign);  // |ma| = 1: cubeFaceST gives (sc(c) + 1) / 2
+    const glm::vec2 st = textures::cubeFaceST(face, v);
+    const double scC = 2.0 * st.x - 1.0, tcC = 2.0 * st.y - 1.0;
+    const double d = lambda / (h * n);
+    const double s0 = 0.5 + (scC + lambda * (1.0 / n - 1.0)) / (2.0 * h);
+    const double t0 = 0.5 + (tcC + lambda * (1.0 / n - 1.0)) / (2.0 * h);
+    textures::resampleCubeFace(sky_, sampler_, face, float(s0), float(d), float(t0), float(d), cube.faceTexels(face, 0),
+                               n, n, size_t(cube.rowStride(0)), true);  // alpha 1, as SkyFaceProgram
+  }
+
+  /// Knot, cylinder, sky box and helpers into f; cube = a cube-face pass (cull swapped);
+  /// skipSkyFace >= 0: that box face is not drawn (resampled as the background).
+  void drawWorld(raster::Renderer& r, raster::Frame& f, const glm::mat4& vp, glm::vec3 eye, bool cube,
+                 int skipSkyFace = -1) const {
     const auto cull = [&](raster::CullMode m) { return cube ? cubePassCull(m) : m; };
     raster::DrawState solid;
     solid.cull = cull(raster::CullMode::kBack);
     shading::PhongProgram phong;
     phong.viewProj = vp;
     phong.eye = eye;
-    phong.model = glm::translate(glm::mat4(1.f), glm::vec3(15.f, 0.f, 0.f));
+    phong.model = glm::translate(glm::mat4(1.f), kKnotOffset);
     phong.normalMatrix = normalMatrix(phong.model);
     phong.colour = colourFromHex(0xFF0000);
     phong.specularPow = specularPow_;
     phong.fastRsqrt = fastRsqrt_;
     f.draw(r, phong, std::span(knot_.vertices), std::span(knot_.indices), solid);
-    phong.model = glm::translate(glm::mat4(1.f), glm::vec3(-15.f, -5.f, 0.f));
+    phong.model = glm::translate(glm::mat4(1.f), kCylinderOffset);
     phong.normalMatrix = normalMatrix(phong.model);
     phong.colour = colourFromHex(0x00FF00);
     f.draw(r, phong, std::span(cylinder_.vertices), std::span(cylinder_.indices), solid);
@@ -293,6 +355,7 @@ class EnvScene final : public Scene {
       sky.sky = &sky_;
       sky.sampler = sampler_;
       for (int face = 0; face < 6; ++face) {
+        if (face == skipSkyFace) continue;
         sky.face = face;
         f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices).subspan(size_t(6 * face), 6), box);
       }
@@ -311,6 +374,7 @@ class EnvScene final : public Scene {
   EnvFrameStats stats_{};
   Camera camera_;
   Mesh sphere_, knot_, cylinder_, box_;
+  float objectsExtent_ = 0.f;  ///< largest |coordinate| of the knot's and cylinder's vertices (world)
   HelperLayer helperLayer_;
   textures::CubeMap sky_, cube_;
   std::vector<textures::CubeMap> adaptiveCubes_;  ///< [L]: faces cube_size >> L (adaptive_)

@@ -35,6 +35,14 @@ struct EnvSkips {
   /// Test aid: fill the skipped faces and unbuilt levels with magenta, so that a read
   /// of skipped data cannot go unnoticed (it is stale data otherwise).
   bool poison = false;
+  /// Not a skip but a fast path of the cube pass (on by default): the sky box face a
+  /// cube face looks at, parallel to its image plane, is resampled into the face as a
+  /// background (textures::resampleCubeFace: one level pair per face, rows filtered
+  /// once) instead of drawn, where that is proven to give the drawn image: the
+  /// objects drawn before the sky lie inside the box, the camera too, and the face
+  /// is within the far plane. Off draws every box face. The two differ by the
+  /// rounding of the interpolated face coordinates (measured in tests/test_env).
+  bool resampleSky = true;
 };
 
 /// What the env scene did in its last frame.
