@@ -146,20 +146,24 @@ TEST(CubeMap, RandomDirectionsMatchReferenceScalarAndSimd) {
   }
 }
 
+// (size 40: rows of 20 and 10 texels exercise the four-texel SIMD steps and the tail;
+// the odd level 5 -> 2 is the area-weighted filter, tested in the sampler tests)
 TEST(CubeMap, MipChainIsBoxOfFaces) {
-  const CubeMap c = randomFaces(8, 3);
-  ASSERT_EQ(c.levels(), 4);
-  for (int f = 0; f < 6; ++f)
-    for (int l = 1; l < 4; ++l)
-      for (int j = 0; j < c.size(l); ++j)
-        for (int i = 0; i < c.size(l); ++i) {
-          const uint32_t a = c.texel(f, l - 1, 2 * i, 2 * j), b = c.texel(f, l - 1, 2 * i + 1, 2 * j);
-          const uint32_t d = c.texel(f, l - 1, 2 * i, 2 * j + 1), e = c.texel(f, l - 1, 2 * i + 1, 2 * j + 1);
-          for (int k = 0; k < 4; ++k) {
-            const uint32_t sum = ((a >> 8 * k) & 255) + ((b >> 8 * k) & 255) + ((d >> 8 * k) & 255) + ((e >> 8 * k) & 255);
-            ASSERT_EQ((c.texel(f, l, i, j) >> 8 * k) & 255, (sum + 2) / 4);
+  for (const int size : {8, 40}) {
+    const CubeMap c = randomFaces(size, 3);
+    for (int f = 0; f < 6; ++f)
+      for (int l = 1; l < c.levels() && c.size(l - 1) == 2 * c.size(l); ++l)
+        for (int j = 0; j < c.size(l); ++j)
+          for (int i = 0; i < c.size(l); ++i) {
+            const uint32_t a = c.texel(f, l - 1, 2 * i, 2 * j), b = c.texel(f, l - 1, 2 * i + 1, 2 * j);
+            const uint32_t d = c.texel(f, l - 1, 2 * i, 2 * j + 1), e = c.texel(f, l - 1, 2 * i + 1, 2 * j + 1);
+            for (int k = 0; k < 4; ++k) {
+              const uint32_t sum =
+                  ((a >> 8 * k) & 255) + ((b >> 8 * k) & 255) + ((d >> 8 * k) & 255) + ((e >> 8 * k) & 255);
+              ASSERT_EQ((c.texel(f, l, i, j) >> 8 * k) & 255, (sum + 2) / 4) << "size " << size << " level " << l;
+            }
           }
-        }
+  }
 }
 
 TEST(CubeMap, BordersCopyNeighbourTexels) {

@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
 #include <stdexcept>
 #include <string>
 
@@ -95,7 +98,29 @@ void downsampleRgba8(const uint32_t* src, int sw, int sh, size_t srcStride, uint
       const uint32_t* s0 = src + size_t(2 * y) * srcStride;
       const uint32_t* s1 = s0 + srcStride;
       uint32_t* d = dst + size_t(y) * dstStride;
-      for (int x = 0; x < dw; ++x) {
+      int x = 0;
+#if defined(__AVX2__)
+      // four texels at a time: 16-bit sums of the two rows, then of texel pairs (the
+      // same sums and rounding as below)
+      for (; x + 4 <= dw; x += 4) {
+        const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s0 + 2 * x));
+        const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s1 + 2 * x));
+        // texels 0-3 and 4-7 of the 8 read, as 16 channels of 16 bits each
+        const __m256i lo = _mm256_add_epi16(_mm256_cvtepu8_epi16(_mm256_castsi256_si128(a)),
+                                            _mm256_cvtepu8_epi16(_mm256_castsi256_si128(b)));
+        const __m256i hi = _mm256_add_epi16(_mm256_cvtepu8_epi16(_mm256_extracti128_si256(a, 1)),
+                                            _mm256_cvtepu8_epi16(_mm256_extracti128_si256(b, 1)));
+        // each 128-bit lane holds a texel pair: its low 64 bits + its high 64 bits
+        const __m256i plo = _mm256_add_epi16(lo, _mm256_srli_si256(lo, 8));  // outputs 0 | 1
+        const __m256i phi = _mm256_add_epi16(hi, _mm256_srli_si256(hi, 8));  // outputs 2 | 3
+        const __m256i sum = _mm256_unpacklo_epi64(plo, phi);                 // 0, 2 | 1, 3
+        const __m256i q = _mm256_srli_epi16(_mm256_add_epi16(sum, _mm256_set1_epi16(2)), 2);
+        const __m256i packed = _mm256_packus_epi16(q, q);  // dwords 0, 2, 0, 2 | 1, 3, 1, 3
+        const __m256i ordered = _mm256_permutevar8x32_epi32(packed, _mm256_setr_epi32(0, 4, 1, 5, 0, 0, 0, 0));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(d + x), _mm256_castsi256_si128(ordered));
+      }
+#endif
+      for (; x < dw; ++x) {
         const uint32_t a = s0[2 * x], b = s0[2 * x + 1], c = s1[2 * x], e = s1[2 * x + 1];
         const uint32_t m = 0x00FF00FFu;
         const uint32_t lo = (a & m) + (b & m) + (c & m) + (e & m) + 0x00020002u;
