@@ -535,50 +535,59 @@ TEST(Raster, WritesNothingOutsideTheImage) {
   for (int i = 0; i < W * H; ++i) ASSERT_EQ(rgba[i], 0xFFFFFFFFu);
 }
 
-// FrameOptions::load_colour: the tiles start from the target's colours, so a triangle
-// drawn over a background leaves the background everywhere else (in the tiles it
-// touches and in the ones it does not, edge tiles included), writes the clear depth
-// where it is not, and is the same triangle as over a cleared frame. Frames with
-// float colour cannot load.
-TEST(Raster, LoadColourKeepsTheTargetsPixelsWhereNothingIsDrawn) {
+// FrameOptions::background: the tiles start from a background image, so a triangle
+// drawn over it leaves the background everywhere else (in the tiles it touches and in
+// the ones it does not, edge tiles included), writes the clear depth where it is not,
+// and is the same triangle as over a cleared frame. The background may be the
+// target's own colours or another image (rows of another stride). Frames with float
+// colour cannot have one.
+TEST(Raster, BackgroundShowsWhereNothingIsDrawn) {
   Renderer r(2);
   const int W = 150, H = 70;  // several tiles, partial edge tiles
   const auto pattern = [](int x, int y) { return 0xFF000000u | uint32_t(x * 7 + y * 131) * 2654435761u >> 8; };
-  std::vector<uint32_t> rgba(size_t(W) * H);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) rgba[size_t(y) * W + x] = pattern(x, y);
-  std::vector<float> depth(size_t(W) * H, -7.f);
   const std::vector<ClipColour::Vertex> v{px(10, 5, W, H, 0.5f), px(100, 20, W, H, 0.5f), px(30, 66, W, H, 0.5f)};
   const std::vector<uint32_t> idx{0, 1, 2};
   DrawState st;
   st.cull = CullMode::kNone;
-  Frame f;
-  raster::FrameOptions fo;
-  fo.load_colour = true;
   ClearValues cv;
   cv.colour[0] = cv.colour[1] = cv.colour[2] = 0.f;
-  f.begin({W, H, rgba.data(), nullptr, depth.data()}, cv, fo);
-  f.draw(r, ClipColour{}, std::span(v), std::span(idx), st);
-  f.render(r);
   const Image cleared = render(r, W, H, v, idx, st);
-  int drawn = 0, kept = 0;
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const size_t i = size_t(y) * W + x;
-      const bool inside = cleared.depth[i] < 1.f;
-      if (inside) {
-        ASSERT_EQ(rgba[i], cleared.rgba[i]) << x << ", " << y;
-        ++drawn;
-      } else {
-        ASSERT_EQ(rgba[i], pattern(x, y)) << x << ", " << y;
-        ++kept;
+  for (const bool own : {true, false}) {
+    const int bs = own ? W : W + 5;
+    std::vector<uint32_t> back(size_t(bs) * H), rgba(size_t(W) * H, 0x12345678u);
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) back[size_t(y) * bs + x] = pattern(x, y);
+    if (own) rgba = back;
+    std::vector<float> depth(size_t(W) * H, -7.f);
+    Frame f;
+    raster::FrameOptions fo;
+    fo.background = own ? rgba.data() : back.data();
+    fo.background_stride = own ? 0 : bs;
+    f.begin({W, H, rgba.data(), nullptr, depth.data()}, cv, fo);
+    f.draw(r, ClipColour{}, std::span(v), std::span(idx), st);
+    f.render(r);
+    int drawn = 0, kept = 0;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const size_t i = size_t(y) * W + x;
+        if (cleared.depth[i] < 1.f) {
+          ASSERT_EQ(rgba[i], cleared.rgba[i]) << x << ", " << y << (own ? " own" : " other");
+          ++drawn;
+        } else {
+          ASSERT_EQ(rgba[i], pattern(x, y)) << x << ", " << y << (own ? " own" : " other");
+          ++kept;
+        }
+        ASSERT_EQ(depth[i], cleared.depth[i]) << x << ", " << y;
       }
-      ASSERT_EQ(depth[i], cleared.depth[i]) << x << ", " << y;
-    }
-  EXPECT_GT(drawn, 1000);
-  EXPECT_GT(kept, 5000);
-  // refused where the colours are not 8-bit only
-  std::vector<float> rgbaf(size_t(4) * W * H);
+    EXPECT_GT(drawn, 1000);
+    EXPECT_GT(kept, 5000);
+  }
+  // refused where the colours are not 8-bit only, and for sample offsets
+  std::vector<uint32_t> rgba(size_t(W) * H);
+  std::vector<float> rgbaf(size_t(4) * W * H), depth(size_t(W) * H);
+  raster::FrameOptions fo;
+  fo.background = rgba.data();
+  Frame f;
   EXPECT_THROW(f.begin({W, H, rgba.data(), rgbaf.data(), nullptr}, cv, fo), std::invalid_argument);
   EXPECT_THROW(f.begin({W, H, nullptr, nullptr, depth.data()}, cv, fo), std::invalid_argument);
   fo.float_colour = true;

@@ -35,13 +35,13 @@ void fill_tile(const RenderTarget& target, const ClearValues& cv, int x0, int y0
   }
 }
 
-void load_tile(TileBuffers& tb, const RenderTarget& target, int x0, int y0) {
-  const int w = std::min(kTileSize, target.width - x0);
-  const int h = std::min(kTileSize, target.height - y0);
-  const size_t stride8 = size_t(target.rgba8_stride());
+void load_tile(TileBuffers& tb, const Rgba8Image& image, int x0, int y0) {
+  const int w = std::min(kTileSize, image.width - x0);
+  const int h = std::min(kTileSize, image.height - y0);
+  const size_t stride8 = image.stride;
   const auto perm = xsimd::make_batch_constant<vuint, RowOrder>();  // its own inverse
   for (int py = 0; py < h; py += 2) {
-    const uint32_t* row0 = target.rgba8 + size_t(y0 + py) * stride8 + x0;
+    const uint32_t* row0 = image.texels + size_t(y0 + py) * stride8 + x0;
     const uint32_t* row1 = py + 1 < h ? row0 + stride8 : nullptr;
     for (int px = 0; px < w; px += 4) {
       uint32_t* dst = tb.colour8 + tile_index(px, py);
@@ -53,6 +53,14 @@ void load_tile(TileBuffers& tb, const RenderTarget& target, int x0, int y0) {
       xsimd::swizzle(vuint::load_aligned(lanes), perm).store_aligned(dst);
     }
   }
+}
+
+void copy_tile(const Rgba8Image& image, const RenderTarget& target, int x0, int y0) {
+  const int w = std::min(kTileSize, target.width - x0);
+  const int h = std::min(kTileSize, target.height - y0);
+  for (int y = 0; y < h; ++y)
+    std::memcpy(target.rgba8 + size_t(y0 + y) * size_t(target.rgba8_stride()) + x0,
+                image.texels + size_t(y0 + y) * image.stride + x0, 4 * size_t(w));
 }
 
 void write_tile(const TileBuffers& tb, const RenderTarget& target, int x0, int y0) {

@@ -21,7 +21,7 @@ bool Frame::shade_tile(int tile, TileBuffers& tb, DeferredTile& ds, const TileSa
     if (draws_[i]->touches(tile)) empty = false, deferred |= draws_[i]->deferrable();
   if (empty) return false;
   clear_tile(tb, clear_, fc, deferred, s.refine);
-  if (options_.load_colour) load_tile(tb, target_, tx * kTileSize, ty * kTileSize);
+  if (options_.background) load_tile(tb, background(), tx * kTileSize, ty * kTileSize);
   ds.reset();
   // Shade what the deferred draws won so far: before a forward draw (lines) and at
   // the end of the tile, so the order of the draws is kept.
@@ -39,10 +39,12 @@ bool Frame::shade_tile(int tile, TileBuffers& tb, DeferredTile& ds, const TileSa
 
 void Frame::render_tile(int tile, TileBuffers& tb, DeferredTile& ds) const {
   const int x0 = tile % tiles_x_ * kTileSize, y0 = tile / tiles_x_ * kTileSize;
-  if (shade_tile(tile, tb, ds))
+  const bool touched = shade_tile(tile, tb, ds);
+  if (touched)
     write_tile(tb, target_, x0, y0);
   else
-    fill_tile(target_, clear_, x0, y0, !options_.load_colour);  // written straight out
+    fill_tile(target_, clear_, x0, y0, !options_.background);  // written straight out
+  if (!touched && options_.background && options_.background != target_.rgba8) copy_tile(background(), target_, x0, y0);
 }
 
 void Frame::render_frames(Renderer& r, std::span<Frame* const> frames) {
@@ -91,7 +93,7 @@ void Frame::render_offsets(Renderer& r, std::span<const std::array<int32_t, 2>> 
                            const SampleSums& sums) const {
   if (offsets.empty()) return;
   if (!options_.sample_offsets) throw std::invalid_argument("Frame::render_offsets: the frame has no sample offsets");
-  if (options_.load_colour) throw std::invalid_argument("Frame::render_offsets: the frame loads its colours");
+  if (options_.background) throw std::invalid_argument("Frame::render_offsets: the frame has a background");
   for (const auto& o : offsets)
     if (o[0] < -kSubPixel / 2 || o[0] >= kSubPixel / 2 || o[1] < -kSubPixel / 2 || o[1] >= kSubPixel / 2)
       throw std::invalid_argument("Frame::render_offsets: a sample offset leaves the pixel");

@@ -42,7 +42,8 @@ raster::CullMode cubePassCull(raster::CullMode mainPass) {
 
 void renderCubePass(raster::Renderer& r, textures::CubeMap& cube, std::array<raster::Frame, 6>& frames,
                     glm::vec3 centre, uint32_t faceMask, int lastLevel, const raster::FrameOptions& options,
-                    const std::function<void(const CubeFacePass&)>& draw, const std::function<void()>& alongside) {
+                    bool faceBackgrounds, const std::function<void(const CubeFacePass&)>& draw,
+                    const std::function<void()>& alongside) {
   const int n = cube.size(0);
   const glm::mat4 proj = cubeFaceProj(0.1f, 1000.f);  // EnvScene's kCubeNear, kCubeFar
   std::array<raster::Frame*, 6> active{};
@@ -54,8 +55,9 @@ void renderCubePass(raster::Renderer& r, textures::CubeMap& cube, std::array<ras
     // render straight into level 0 of the face (rows rowStride apart, border excluded)
     const int f = faces[k];
     raster::Frame& fr = *active[k];
-    fr.begin(raster::RenderTarget{n, n, cube.faceTexels(f, 0), nullptr, nullptr, cube.rowStride(0)}, clear_values(),
-             options);
+    raster::FrameOptions o = options;
+    if (faceBackgrounds) o.background = cube.faceTexels(f, 0), o.background_stride = cube.rowStride(0);
+    fr.begin(raster::RenderTarget{n, n, cube.faceTexels(f, 0), nullptr, nullptr, cube.rowStride(0)}, clear_values(), o);
     draw(CubeFacePass{f, proj * cubeFaceView(f, centre), centre, fr});
   };
   // TSan cannot see oneTBB's synchronization: these edges made visible (raster/tsan.h)
@@ -242,9 +244,8 @@ class EnvScene final : public Scene {
       raster::FrameOptions cubeOptions;  // not supersampled: only the shading mode carries over
       cubeOptions.reference = settings_.frame.reference;
       const bool resample = resampleSkyOk(centre);
-      cubeOptions.load_colour = resample;
       renderCubePass(
-          r, *cube, cubeFrames_, centre, faceMask, lastLevel, cubeOptions,
+          r, *cube, cubeFrames_, centre, faceMask, lastLevel, cubeOptions, resample,
           [&](const CubeFacePass& p) {
             if (resample) resampleSkyFace(*cube, p.face, centre);
             drawWorld(r, p.frame, p.viewProj, p.eye, true, resample ? p.face : -1);
@@ -432,7 +433,7 @@ textures::CubeMap renderWallCube(raster::Renderer& r, int size, const std::array
   }
   textures::CubeMap cube(size, true);
   std::array<raster::Frame, 6> frames;
-  renderCubePass(r, cube, frames, glm::vec3(0.f), 0x3F, -1, raster::FrameOptions{}, [&](const CubeFacePass& p) {
+  renderCubePass(r, cube, frames, glm::vec3(0.f), 0x3F, -1, raster::FrameOptions{}, false, [&](const CubeFacePass& p) {
     raster::DrawState st;
     st.cull = cubePassCull(raster::CullMode::kBack);
     for (size_t q = 0; q < quadColour.size(); ++q) {

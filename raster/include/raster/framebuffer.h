@@ -250,9 +250,20 @@ inline void clear_tile(TileBuffers& tb, const ClearValues& cv, bool float_colour
 /// (the depth only, when colour is false).
 void fill_tile(const RenderTarget& target, const ClearValues& cv, int x0, int y0, bool colour = true);
 
-/// Reads the target's RGBA8 colours of the tile at (x0, y0) into tb.colour8 (the
-/// inverse of write_tile's colour copy); pixels outside the target are left as they are.
-void load_tile(TileBuffers& tb, const RenderTarget& target, int x0, int y0);
+/// An RGBA8 image (rows stride texels apart) of a target's size.
+struct Rgba8Image {
+  const uint32_t* texels;
+  int width, height;
+  size_t stride;
+};
+
+/// Reads the colours of the tile at (x0, y0) of an image into tb.colour8 (the inverse
+/// of write_tile's colour copy); pixels outside the image are left as they are.
+void load_tile(TileBuffers& tb, const Rgba8Image& image, int x0, int y0);
+
+/// Copies the tile at (x0, y0) of an image into the target's RGBA8 colours (the part
+/// inside the target).
+void copy_tile(const Rgba8Image& image, const RenderTarget& target, int x0, int y0);
 
 /// Copies the part of a finished tile at (x0, y0) that lies inside the target.
 void write_tile(const TileBuffers& tb, const RenderTarget& target, int x0, int y0);

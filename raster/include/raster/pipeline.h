@@ -94,12 +94,14 @@ struct FrameOptions {
   /// from forward to deferred (the same bytes) and count triangles between pixel
   /// centres as rasterized.
   bool sample_offsets = false;
-  /// Tiles start from the target's RGBA8 colours instead of the clear colour (the
-  /// clear depth still applies), and tiles no draw touches keep them: a background
-  /// filled into the target beforehand. Only for frames of 8-bit colour rendered with
-  /// render() or render_frames(); begin() and render_samples() / render_offsets()
-  /// refuse it otherwise.
-  bool load_colour = false;
+  /// A background: tiles start from this RGBA8 image of the target's size (rows
+  /// background_stride texels apart, 0: the width) instead of the clear colour (the
+  /// clear depth still applies), and tiles no draw touches are copied from it. It may
+  /// be the target's own colour buffer, filled beforehand (nothing is copied then).
+  /// Only for frames of 8-bit colour rendered with render() or render_frames();
+  /// begin() and render_offsets() refuse it otherwise.
+  const uint32_t* background = nullptr;
+  int background_stride = 0;
 };
 
 /// How one tile is sampled (Frame::shade_tile): which pixels, and where in them.
@@ -296,8 +298,8 @@ class Frame {
 
   /// Starts a new frame; keeps the memory of earlier frames for reuse.
   void begin(const RenderTarget& target, const ClearValues& clear, const FrameOptions& options = {}) {
-    if (options.load_colour && (!target.rgba8 || target.rgba32f || options.float_colour))
-      throw std::invalid_argument("Frame::begin: load_colour needs an 8-bit colour target and no float colour");
+    if (options.background && (!target.rgba8 || target.rgba32f || options.float_colour))
+      throw std::invalid_argument("Frame::begin: a background needs an 8-bit colour target and no float colour");
     target_ = target;
     clear_ = clear;
     options_ = options;
@@ -486,6 +488,10 @@ class Frame {
   const ClearValues& clear_values() const { return clear_; }
   /// Whether the tiles shade float colours (an rgba32f target or FrameOptions::float_colour).
   bool float_colour() const { return target_.rgba32f != nullptr || options_.float_colour; }
+  Rgba8Image background() const {
+    return {options_.background, target_.width, target_.height,
+            size_t(options_.background_stride > 0 ? options_.background_stride : target_.width)};
+  }
 
  private:
   /// render_samples and render_offsets: the tiles of sample k from frames[k] at the

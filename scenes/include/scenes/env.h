@@ -80,13 +80,14 @@ raster::CullMode cubePassCull(raster::CullMode mainPass);
 /// The cube pass: for each face f with bit f of faceMask set, frames[f] targets level 0
 /// of face f of cube, is cleared to clear_values(), drawn into by draw(pass) (the faces
 /// in parallel: draw must be safe to call concurrently for different faces) and
-/// rendered (with options), the faces as one parallel job; then mip levels
+/// rendered (with options; faceBackgrounds: each face starts from what its level 0
+/// holds, filled by draw, as raster::FrameOptions::background), the faces as one parallel job; then mip levels
 /// 1..lastLevel are built (lastLevel < 0: all), in the renderer's arena. alongside
 /// (optional) runs concurrently with the faces' draws and rendering (the main view's
 /// recording): it must touch neither the cube map nor the faces' frames.
 void renderCubePass(raster::Renderer& r, textures::CubeMap& cube, std::array<raster::Frame, 6>& frames,
                     glm::vec3 centre, uint32_t faceMask, int lastLevel, const raster::FrameOptions& options,
-                    const std::function<void(const CubeFacePass&)>& draw,
+                    bool faceBackgrounds, const std::function<void(const CubeFacePass&)>& draw,
                     const std::function<void()>& alongside = {});
 
 /// Test helper: a cube map of size x size rendered by renderCubePass at the origin,
