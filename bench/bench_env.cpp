@@ -14,37 +14,45 @@
 
 namespace {
 
-// Args: threads, skips (bit 0 frustum, bit 1 faces, bit 2 mips), time t * 10, width
-// (height 1080). At 1920 wide the sphere is on screen at every t (its orbit stays in
-// the 16:9 view); a narrow 304-wide image loses it at t = 1 and 3.5 (the frustum skip
-// then drops the cube pass).
+// Args: threads, skips (bit 0 frustum, bit 1 faces, bit 2 mips, bit 3 the cube faces'
+// sky resampled, bit 4 the main view's sky kept), time t * 10, width (height 1080).
+// At 1920 wide the sphere is on screen at every t (its orbit stays in the 16:9 view);
+// a narrow 304-wide image loses it at t = 1 and 3.5 (the frustum skip then drops the
+// cube pass).
 void BM_EnvFrame1080p(benchmark::State& state) {
   const int threads = int(state.range(0));
   const int skips = int(state.range(1));
   const double t = double(state.range(2)) / 10.0;
   const int width = int(state.range(3));
   auto scene = scenes::make_env_scene(scenes::SceneOptions{});
-  scenes::setEnvSkips(*scene, scenes::EnvSkips{bool(skips & 1), bool(skips & 2), bool(skips & 4), false});
+  scenes::EnvSkips s{bool(skips & 1), bool(skips & 2), bool(skips & 4), false};
+  s.resampleSky = skips & 8;
+  s.reuseSky = skips & 16;
+  scenes::setEnvSkips(*scene, s);
   raster::Renderer r(threads);
   scenes::FrameImage img(width, 1080, false);
-  scene->render(r, img.target(), t);  // warm-up: allocations
+  scene->render(r, img.target(), t);  // warm-up: allocations, the kept sky
   for (auto _ : state) scene->render(r, img.target(), t);
   const auto st = scenes::envFrameStats(*scene);
   state.counters["cube_pass"] = st.cubePass;
   state.counters["faces"] = st.facesRendered;
   state.counters["levels"] = st.levelsBuilt;
+  state.counters["sky_kept"] = st.skyFromCache;
 }
 BENCHMARK(BM_EnvFrame1080p)
     ->ArgNames({"threads", "skips", "t10", "w"})
-    ->Args({1, 1, 10, 1920})
-    ->Args({2, 1, 10, 1920})  // the default: frustum skip only
-    ->Args({2, 0, 10, 1920})
-    ->Args({2, 3, 10, 1920})  // + faces skip (its feedback pass)
-    ->Args({2, 7, 10, 1920})  // + mips skip
-    ->Args({2, 1, 10, 304})   // sphere off screen: frustum skip
-    ->Args({2, 0, 10, 304})
-    ->Args({2, 1, 45, 304})   // sphere on screen in the narrow view
-    ->Args({2, 7, 45, 304})
+    ->Args({1, 25, 10, 1920})  // the default: frustum skip, sky resampled and kept
+    ->Args({2, 25, 10, 1920})
+    ->Args({1, 9, 10, 1920})   // the main view's sky drawn every frame
+    ->Args({2, 9, 10, 1920})
+    ->Args({2, 1, 10, 1920})   // and the cube faces' sky drawn
+    ->Args({2, 24, 10, 1920})  // no frustum skip
+    ->Args({2, 27, 10, 1920})  // + faces skip (its feedback pass)
+    ->Args({2, 31, 10, 1920})  // + mips skip
+    ->Args({2, 25, 10, 304})   // sphere off screen: frustum skip
+    ->Args({2, 24, 10, 304})
+    ->Args({2, 25, 45, 304})   // sphere on screen in the narrow view
+    ->Args({2, 31, 45, 304})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(1.0);

@@ -166,6 +166,51 @@ TEST(EnvSkips, ResampledSkyMatchesTheDrawnOne) {
     }
 }
 
+// The main view's sky kept across frames (EnvSkips::reuseSky, default on) against
+// drawn every frame: the same bytes over a sequence of frames in one scene object
+// (the sphere moving over the kept sky), after the target's size changes, with the
+// view jittered (the key includes the view-projection) and back; the first frame
+// and every change render it (stats), the others take it from the cache.
+TEST(EnvSkips, KeptSkyGivesTheSameBytes) {
+  raster::Renderer r(2);
+  scenes::SceneOptions o;
+  o.cube_size = 128;
+  o.texture_size = 256;
+  auto kept = scenes::make_env_scene(o);
+  struct Step {
+    int w, h;
+    double t;
+    float jitter;
+    bool rendered;
+  };
+  const Step steps[] = {{320, 180, 1.0, 0.f, true},  {320, 180, 2.0, 0.f, false}, {320, 180, 12.0, 0.f, false},
+                        {256, 200, 12.0, 0.f, true}, {256, 200, 3.0, 0.25f, true}, {256, 200, 4.0, 0.f, true},
+                        {256, 200, 5.0, 0.f, false}};
+  for (const Step& st : steps) {
+    scenes::RenderSettings rs = kept->render_settings();
+    rs.jitter_x = st.jitter;
+    kept->set_render_settings(rs);
+    scenes::FrameImage a(st.w, st.h, false);
+    kept->render(r, a.target(), st.t);
+    const auto stats = scenes::envFrameStats(*kept);
+    EXPECT_TRUE(stats.skyFromCache) << st.w << "x" << st.h << " t = " << st.t;
+    EXPECT_EQ(stats.skyRendered, st.rendered) << st.w << "x" << st.h << " t = " << st.t;
+    auto drawn = scenes::make_env_scene(o);
+    EnvSkips off;
+    off.reuseSky = false;
+    scenes::setEnvSkips(*drawn, off);
+    drawn->set_render_settings(rs);
+    scenes::FrameImage b(st.w, st.h, false);
+    drawn->render(r, b.target(), st.t);
+    EXPECT_FALSE(scenes::envFrameStats(*drawn).skyFromCache);
+    EXPECT_EQ(a.rgba8, b.rgba8) << st.w << "x" << st.h << " t = " << st.t << " jitter " << st.jitter;
+  }
+  // a float target cannot take a background: the sky is drawn
+  scenes::FrameImage f(64, 36, true);
+  kept->render(r, f.target(), 1.0);
+  EXPECT_FALSE(scenes::envFrameStats(*kept).skyFromCache);
+}
+
 // Golden image: tests/data/env_160x90_t1.png, the env scene at 160x90, t = 1, default
 // options (cube 512, procedural desert sky 512, helpers on). A correct image shows the
 // sand dunes below a pale horizon haze in the upper quarter, the green cylinder left

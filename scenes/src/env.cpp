@@ -193,10 +193,15 @@ class EnvScene final : public Scene {
     // The main pass, sphere first, then the world: recorded while the cube pass runs
     // when there is one (recording reads neither the cube map nor its frames; env's
     // cube map pointer is final before the pass)
+    // (d) a still camera's sky: rendered once, then the main view's background
+    const bool skyFromCache = reuseSkyOk(target, centre);
+    const bool skyRendered = skyFromCache && updateSkyCache(r, vp, target);
+    raster::FrameOptions mainOptions = settings_.frame;
+    if (skyFromCache) mainOptions.background = skyCache_.texels.data();
     const auto mainView = [&] {
-      f.begin(target, clear_values(), settings_.frame);
+      f.begin(target, clear_values(), mainOptions);
       f.draw(r, env, std::span(sphere_.vertices), std::span(sphere_.indices));
-      drawWorld(r, f, vp, camera_.position, false);
+      drawWorld(r, f, vp, camera_.position, false, skyFromCache ? 0u : 0x3Fu);
     };
     bool mainRecorded = false;
     if (reuse) {
@@ -248,7 +253,7 @@ class EnvScene final : public Scene {
           r, *cube, cubeFrames_, centre, faceMask, lastLevel, cubeOptions, resample,
           [&](const CubeFacePass& p) {
             if (resample) resampleSkyFace(*cube, p.face, centre);
-            drawWorld(r, p.frame, p.viewProj, p.eye, true, resample ? p.face : -1);
+            drawWorld(r, p.frame, p.viewProj, p.eye, true, resample ? 0x3Fu & ~(1u << p.face) : 0x3Fu);
           },
           mainView);
       mainRecorded = true;
@@ -267,6 +272,8 @@ class EnvScene final : public Scene {
     }
 
     if (!mainRecorded) mainView();
+    stats_.skyFromCache = skyFromCache;
+    stats_.skyRendered = skyRendered;
   }
 
  private:
@@ -317,9 +324,9 @@ class EnvScene final : public Scene {
   }
 
   /// Knot, cylinder, sky box and helpers into f; cube = a cube-face pass (cull swapped);
-  /// skipSkyFace >= 0: that box face is not drawn (resampled as the background).
+  /// bit f of skyFaces clear: box face f is not drawn (it is in the frame's background).
   void drawWorld(raster::Renderer& r, raster::Frame& f, const glm::mat4& vp, glm::vec3 eye, bool cube,
-                 int skipSkyFace = -1) const {
+                 uint32_t skyFaces = 0x3F) const {
     const auto cull = [&](raster::CullMode m) { return cube ? cubePassCull(m) : m; };
     raster::DrawState solid;
     solid.cull = cull(raster::CullMode::kBack);
@@ -336,10 +343,16 @@ class EnvScene final : public Scene {
     phong.normalMatrix = normalMatrix(phong.model);
     phong.colour = colourFromHex(0x00FF00);
     f.draw(r, phong, std::span(cylinder_.vertices), std::span(cylinder_.indices), solid);
-    // sky box: seen from inside, depth-tested against what is there, never written
-    // SCENES.md culls the box's front faces (it is seen from inside).
+    drawSky(r, f, vp, cube, skyFaces);
+    // the cube faces keep aliased lines: the reference's cube pass has one sample
+    if (helpers_) helperLayer_.draw(r, f, vp, lineAa_ && !cube);
+  }
+
+  /// The sky box: seen from inside (SCENES.md culls its front faces), depth-tested
+  /// against what is there, never written; the box faces with their bit in `faces`.
+  void drawSky(raster::Renderer& r, raster::Frame& f, const glm::mat4& vp, bool cube, uint32_t faces) const {
     raster::DrawState box;
-    box.cull = cull(raster::CullMode::kFront);
+    box.cull = cube ? cubePassCull(raster::CullMode::kFront) : raster::CullMode::kFront;
     box.depth.test = true;
     box.depth.write = false;
     if (settings_.frame.reference) {
@@ -349,20 +362,62 @@ class EnvScene final : public Scene {
       sky.sky = &sky_;
       sky.sampler = sampler_;
       f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices), box);
-    } else {
-      // one draw per box face, each on its known cube face (SkyFaceProgram)
-      shading::SkyFaceProgram sky;
-      sky.viewProj = vp;
-      sky.sky = &sky_;
-      sky.sampler = sampler_;
-      for (int face = 0; face < 6; ++face) {
-        if (face == skipSkyFace) continue;
-        sky.face = face;
-        f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices).subspan(size_t(6 * face), 6), box);
-      }
+      return;
     }
-    // the cube faces keep aliased lines: the reference's cube pass has one sample
-    if (helpers_) helperLayer_.draw(r, f, vp, lineAa_ && !cube);
+    // one draw per box face, each on its known cube face (SkyFaceProgram)
+    shading::SkyFaceProgram sky;
+    sky.viewProj = vp;
+    sky.sky = &sky_;
+    sky.sampler = sampler_;
+    for (int face = 0; face < 6; ++face) {
+      if (!(faces >> face & 1u)) continue;
+      sky.face = face;
+      f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices).subspan(size_t(6 * face), 6), box);
+    }
+  }
+
+  /// Whether the main view may take its sky from skyCache_ (EnvSkips::reuseSky): as
+  /// for the cube faces (resampleSkyOk), a background gives the drawn image where the
+  /// camera and everything drawn before the sky (sphere at sphereCentre, knot,
+  /// cylinder) lie inside the box and all of the box within the far plane (depth of
+  /// its corners); and only for frames a background can serve (8-bit colour, no
+  /// sample offsets) in the shading mode that draws SkyFaceProgram.
+  bool reuseSkyOk(const raster::RenderTarget& target, glm::vec3 sphereCentre) const {
+    const raster::FrameOptions& o = settings_.frame;
+    if (!skips_.reuseSky || o.reference || o.float_colour || o.sample_offsets || !target.rgba8 || target.rgba32f)
+      return false;
+    const float inside = kSkyHalf * 0.999f;
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(camera_.position[a]) >= inside || std::abs(sphereCentre[a]) + 5.f >= inside) return false;
+    if (objectsExtent_ >= inside) return false;
+    const glm::mat4 view = camera_.view();
+    for (int k = 0; k < 8; ++k) {
+      const glm::vec4 corner((k & 1) ? kSkyHalf : -kSkyHalf, (k & 2) ? kSkyHalf : -kSkyHalf,
+                             (k & 4) ? kSkyHalf : -kSkyHalf, 1.f);
+      if (-(view * corner).z >= camera_.far * 0.999f) return false;
+    }
+    return true;
+  }
+
+  /// skyCache_ holds the sky box alone as the main view draws it for view-projection
+  /// vp into a target of that size with the frame's options (their derivative scale
+  /// sets the LOD); rendered when any of them changed. True when it was rendered.
+  bool updateSkyCache(raster::Renderer& r, const glm::mat4& vp, const raster::RenderTarget& target) {
+    SkyCache& c = skyCache_;
+    const raster::FrameOptions& o = settings_.frame;
+    if (c.valid && c.vp == vp && c.width == target.width && c.height == target.height &&
+        c.derivativeScale == o.derivative_scale && c.shading == o.shading)
+      return false;
+    c.valid = false;
+    c.texels.assign(size_t(target.width) * size_t(target.height), 0u);
+    skyFrame_.begin(raster::RenderTarget{target.width, target.height, c.texels.data(), nullptr, nullptr},
+                    clear_values(), o);
+    drawSky(r, skyFrame_, vp, false, 0x3F);
+    skyFrame_.render(r);
+    c.vp = vp, c.width = target.width, c.height = target.height;
+    c.derivativeScale = o.derivative_scale, c.shading = o.shading;
+    c.valid = true;
+    return true;
   }
 
   bool helpers_;
@@ -385,6 +440,16 @@ class EnvScene final : public Scene {
   shading::CubeFeedback feedback_;
   raster::Frame feedbackFrame_;
   std::array<raster::Frame, 6> cubeFrames_;
+  // the main view's sky alone (EnvSkips::reuseSky), for these settings
+  struct SkyCache {
+    bool valid = false;
+    glm::mat4 vp{0.f};
+    int width = 0, height = 0;
+    float derivativeScale = 0.f;
+    raster::FrameOptions::Shading shading{};
+    std::vector<uint32_t> texels;  ///< width x height, rows packed
+  } skyCache_;
+  raster::Frame skyFrame_;
 };
 
 EnvScene& asEnv(Scene& s) {

@@ -20,6 +20,7 @@
 #include "scenes/compare.h"
 #include "scenes/output.h"
 #include "scenes/quality.h"
+#include "scenes/env.h"
 #include "scenes/scene.h"
 
 namespace {
@@ -41,6 +42,8 @@ struct Options {
   bool adaptive = false;
   int adaptive_threshold = 4;
   std::string dump_textures;
+  bool no_sky_resample = false;
+  bool no_sky_reuse = false;
   scenes::SceneOptions scene_opts;
 };
 
@@ -70,6 +73,12 @@ int run(const Options& o) {
   scenes::SceneOptions so = o.scene_opts;
   so.helpers = !o.no_helpers;
   auto scene = scenes::make_scene(o.scene, so);
+  if (o.scene == "env" && (o.no_sky_resample || o.no_sky_reuse)) {
+    scenes::EnvSkips skips;
+    skips.resampleSky = !o.no_sky_resample;
+    skips.reuseSky = !o.no_sky_reuse;
+    scenes::setEnvSkips(*scene, skips);
+  }
   scenes::QualitySettings q;
   using Shading = raster::FrameOptions::Shading;
   if (o.shading == "auto") q.shading = Shading::kAuto;
@@ -173,6 +182,12 @@ int main(int argc, char** argv) {
   app.add_flag("--adaptive-cube", o.scene_opts.adaptive_cube,
                "env: render the cube faces at cube-size >> L, L the finest mip level the visible sphere "
                "samples (a feedback pass per frame); changes the image (quality knob)");
+  app.add_flag("--no-sky-resample", o.no_sky_resample,
+               "env: draw the sky box face each cube face looks at instead of resampling it (the same image "
+               "up to 1/255 on 0.04 % of pixels; slower)");
+  app.add_flag("--no-sky-reuse", o.no_sky_reuse,
+               "env: draw the main view's sky every frame instead of once per camera, size and options (the "
+               "same bytes; slower)");
   app.add_option("--texture-size", o.scene_opts.texture_size, "Size of the procedural textures")->capture_default_str();
   app.add_option("--dump-textures", o.dump_textures,
                  "Write the textures in use to DIR (albedo.png, normal.png, height.png, px.png ... nz.png)");

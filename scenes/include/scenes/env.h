@@ -43,6 +43,14 @@ struct EnvSkips {
   /// is within the far plane. Off draws every box face. The two differ by the
   /// rounding of the interpolated face coordinates (measured in tests/test_env).
   bool resampleSky = true;
+  /// (d) the main view's sky box, which depends only on the camera, the projection,
+  /// the target's size and the frame's options (the sky and the sampler are the
+  /// scene's), is rendered alone once and kept; while those stay the same (a still
+  /// camera, as the scene's) later frames take it as their background
+  /// (raster::FrameOptions::background) and draw no sky, where that is proven to be
+  /// the drawn image (as for resampleSky) and the frame can have a background (8-bit
+  /// colour, no sample offsets). The same bytes (tested).
+  bool reuseSky = true;
 };
 
 /// What the env scene did in its last frame.
@@ -52,6 +60,8 @@ struct EnvFrameStats {
   int levelsBuilt = 0;    ///< mip levels built above level 0
   uint32_t faceMask = 0;  ///< bit f: face f rendered
   int cubeSize = 0;       ///< face size rendered (SceneOptions::cube_size unless adaptive_cube)
+  bool skyFromCache = false;  ///< the main view's sky came from the kept one (EnvSkips::reuseSky)
+  bool skyRendered = false;   ///< ... which this frame rendered (first frame, or settings changed)
 };
 
 /// The env scene; SceneOptions: helpers, sky_dir (loaded with textures::loadCubeMap;
