@@ -45,6 +45,13 @@ void load_tile(TileBuffers& tb, const Rgba8Image& image, int x0, int y0) {
     const uint32_t* row1 = py + 1 < h ? row0 + stride8 : nullptr;
     for (int px = 0; px < w; px += 4) {
       uint32_t* dst = tb.colour8 + tile_index(px, py);
+      if (row1 && px + 4 <= w) {  // a whole packet: two 16-byte rows
+        alignas(32) uint32_t lanes[kLanes];
+        std::memcpy(lanes, row0 + px, 16);
+        std::memcpy(lanes + 4, row1 + px, 16);
+        xsimd::swizzle(vuint::load_aligned(lanes), perm).store_aligned(dst);
+        continue;
+      }
       alignas(32) uint32_t lanes[kLanes];
       vuint::load_aligned(dst).store_aligned(lanes);  // what lies outside stays
       const int n = std::min(4, w - px);
