@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -296,6 +297,28 @@ double maxRelativeErrorOfPow30(Pow pow30) {
 // Repeated squaring for the exponent 30 (--fast-pow) against the double pow, in the
 // SIMD instance: measured 1.4e-6 relative at most (4 squarings and 3 products), well
 // below xsimd::pow's 7.5e-6 (next test).
+// The exact specular power of the SIMD instances, lanes::powNonNegative, is
+// xsimd::pow bit for bit on its domain x >= 0: 0, denormals, 1, random values in
+// (0, 1] and above, for the scenes' exponents and others.
+TEST(Phong, ExactPowIsXsimdPowOnNonNegativeBases) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.f, 1.f), big(1.f, 100.f);
+  std::vector<float> xs = {0.f, 1e-40f, 1e-30f, 0.5f, 1.f, 1.0001f, 2.f};
+  for (int i = 0; i < 4000; ++i) xs.push_back(i % 4 ? u(rng) : big(rng));
+  int compared = 0;
+  for (float e : {30.f, 32.f, 1.f, 0.5f, 7.3f, 0.f}) {
+    for (size_t i = 0; i + lanes::kWidth <= xs.size(); i += lanes::kWidth) {
+      const lanes::vfloat x = lanes::vfloat::load_unaligned(xs.data() + i);
+      alignas(64) float a[lanes::kWidth], b[lanes::kWidth];
+      shading::specularPower(x, e, shading::SpecularPow::Exact).store_aligned(a);
+      xsimd::pow(x, lanes::vfloat(e)).store_aligned(b);
+      for (int l = 0; l < lanes::kWidth; ++l, ++compared)
+        ASSERT_EQ(std::memcmp(&a[l], &b[l], 4), 0) << xs[i + size_t(l)] << "^" << e << ": " << a[l] << " vs " << b[l];
+    }
+  }
+  EXPECT_GT(compared, 20000);
+}
+
 TEST(Phong, SquaringPowRelativeErrorIsSmall) {
   const double worst = maxRelativeErrorOfPow30(
       [](lanes::vfloat x) { return shading::specularPower(x, 30.f, shading::SpecularPow::Squaring); });

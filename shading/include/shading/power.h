@@ -17,7 +17,8 @@ namespace shading {
 /// How the specular exponent is evaluated.
 enum class SpecularPow : uint8_t { Exact, Squaring };
 
-/// x^e: exact pow, or repeated squaring for integral e (SpecularPow::Squaring).
+/// x^e for x >= 0 (the programs clamp it): exact pow, or repeated squaring for
+/// integral e (SpecularPow::Squaring).
 template <class F>
 inline F specularPower(F x, float e, SpecularPow mode) {
   if (mode == SpecularPow::Squaring && e >= 0.f && e <= 1024.f && e == std::floor(e)) {
@@ -28,7 +29,7 @@ inline F specularPower(F x, float e, SpecularPow mode) {
     }
     return r;
   }
-  return lanes::pow(x, F(e));
+  return lanes::powNonNegative(x, F(e));
 }
 
 }  // namespace shading

@@ -69,6 +69,8 @@ inline T fma(T a, T b, T c) { return std::fma(a, b, c); }
 template <class T, std::enable_if_t<std::is_floating_point_v<T>, int> = 0>
 inline T pow(T a, T b) { return std::pow(a, b); }
 template <class T, std::enable_if_t<std::is_floating_point_v<T>, int> = 0>
+inline T powNonNegative(T a, T b) { return std::pow(a, b); }
+template <class T, std::enable_if_t<std::is_floating_point_v<T>, int> = 0>
 inline T exp2(T a) { return std::exp2(a); }
 template <class T, std::enable_if_t<std::is_floating_point_v<T>, int> = 0>
 inline T log2(T a) { return std::log2(a); }
@@ -104,6 +106,14 @@ inline xsimd::batch<T, A> fma(const xsimd::batch<T, A>& a, const xsimd::batch<T,
 }
 template <class T, class A>
 inline xsimd::batch<T, A> pow(const xsimd::batch<T, A>& a, const xsimd::batch<T, A>& b) { return xsimd::pow(a, b); }
+/// pow for bases a >= 0 (NaN for negative ones): xsimd::pow's own exp(b log(a)) and
+/// its 0 for a = 0, without its handling of negative bases, so the same values on
+/// that domain. Scalars: std::pow.
+template <class T, class A>
+inline xsimd::batch<T, A> powNonNegative(const xsimd::batch<T, A>& a, const xsimd::batch<T, A>& b) {
+  using B = xsimd::batch<T, A>;
+  return xsimd::select(a == B(0), B(0), xsimd::exp(b * xsimd::log(a)));
+}
 template <class T, class A>
 inline xsimd::batch<T, A> exp2(const xsimd::batch<T, A>& a) { return xsimd::exp2(a); }
 template <class T, class A>
