@@ -49,6 +49,7 @@
 #include "scenes/helpers.h"
 #include "scenes/output.h"
 #include "scenes/quality.h"
+#include "scenes/env.h"
 #include "scenes/scene.h"
 #include "scenes/textures_option.h"
 #include "shading/basic.h"
@@ -79,11 +80,13 @@ struct Options {
 
 /// One setting of our renderer: a comma-separated list of raster-render's knobs,
 /// "seed" (the default: none), "spp=N", "adaptive", "threshold=T", "line-aa",
-/// "filter=nearest|bilinear|trilinear", "fast-pow", "fast-rsqrt", "fast-log2".
+/// "filter=nearest|bilinear|trilinear", "fast-pow", "fast-rsqrt", "fast-log2", and for
+/// env "no-sky-reuse", "no-sky-resample" (raster-render's --no-sky-reuse, ...).
 struct OurSetting {
   std::string spec;
   scenes::SceneOptions scene;
   scenes::QualitySettings quality;
+  scenes::EnvSkips envSkips;
 };
 
 OurSetting parseOurs(const std::string& spec, const scenes::SceneOptions& base) {
@@ -91,7 +94,7 @@ OurSetting parseOurs(const std::string& spec, const scenes::SceneOptions& base) 
   const auto bad = [&](const std::string& why) {
     return std::invalid_argument("--ours '" + spec + "': " + why +
                                  " (knobs: seed, spp=N, adaptive, threshold=T, line-aa, filter=F, fast-pow, "
-                                 "fast-rsqrt, fast-log2)");
+                                 "fast-rsqrt, fast-log2, no-sky-reuse, no-sky-resample)");
   };
   const auto number = [&](const std::string& v) {
     size_t used = 0;
@@ -140,6 +143,10 @@ OurSetting parseOurs(const std::string& spec, const scenes::SceneOptions& base) 
       s.scene.fast_rsqrt = true;
     } else if (key == "fast-log2" && eq == std::string::npos) {
       s.scene.fast_log2 = true;
+    } else if (key == "no-sky-reuse" && eq == std::string::npos) {
+      s.envSkips.reuseSky = false;
+    } else if (key == "no-sky-resample" && eq == std::string::npos) {
+      s.envSkips.resampleSky = false;
     } else {
       throw bad("unknown knob '" + knob + "'");
     }
@@ -872,6 +879,7 @@ int run(const Options& o) {
     std::vector<std::function<void(double)>> frames{glFrame};
     for (const OurSetting& s : settings) {
       ourScenes.push_back(scenes::make_scene(name, s.scene));
+      if (name == "env") scenes::setEnvSkips(*ourScenes.back(), s.envSkips);
       ourImages.emplace_back(o.width, o.height, false);
     }
     for (size_t k = 0; k < settings.size(); ++k)
