@@ -543,9 +543,11 @@ TEST(Raster, WritesNothingOutsideTheImage) {
 // colour cannot have one.
 TEST(Raster, BackgroundShowsWhereNothingIsDrawn) {
   Renderer r(2);
-  const int W = 150, H = 70;  // several tiles, partial edge tiles
+  // several tiles; partial edge tiles of 22 columns and 7 rows (an odd row: a packet
+  // with one row) that the triangle reaches, so that loads of partial packets happen
+  const int W = 150, H = 71;
   const auto pattern = [](int x, int y) { return 0xFF000000u | uint32_t(x * 7 + y * 131) * 2654435761u >> 8; };
-  const std::vector<ClipColour::Vertex> v{px(10, 5, W, H, 0.5f), px(100, 20, W, H, 0.5f), px(30, 66, W, H, 0.5f)};
+  const std::vector<ClipColour::Vertex> v{px(10, 5, W, H, 0.5f), px(149, 60, W, H, 0.5f), px(30, 71, W, H, 0.5f)};
   const std::vector<uint32_t> idx{0, 1, 2};
   DrawState st;
   st.cull = CullMode::kNone;
@@ -594,9 +596,10 @@ TEST(Raster, BackgroundShowsWhereNothingIsDrawn) {
   EXPECT_THROW(f.begin({W, H, rgba.data(), nullptr, nullptr}, cv, fo), std::invalid_argument);
   fo.float_colour = false;
   fo.sample_offsets = true;
-  f.begin({W, H, rgba.data(), nullptr, nullptr}, cv, fo);
-  const std::array<int32_t, 2> centre{0, 0};
-  EXPECT_THROW(f.render_offsets(r, std::span(&centre, 1), 1.f, raster::SampleSums{}), std::invalid_argument);
+  EXPECT_THROW(f.begin({W, H, rgba.data(), nullptr, nullptr}, cv, fo), std::invalid_argument);
+  fo.sample_offsets = false;
+  fo.background_stride = W + 1;  // the target's own colours read with another stride
+  EXPECT_THROW(f.begin({W, H, rgba.data(), nullptr, nullptr}, cv, fo), std::invalid_argument);
 }
 
 // Frame::render_samples: each pixel the sum of the samples' float colours in sample

@@ -128,6 +128,8 @@ TEST(EnvSkips, SkipsLeaveTheImageByteIdentical) {
 // Cube 512 with the sky at 512 (levels 0 and 1 both used: the cube camera's distance
 // to a face is 475..525) and cube 128 with the sky at 512 (minified, levels 2 and 3);
 // bilinear too; at times when the sphere is near the box's axes and between them.
+// The stats confirm the faces were resampled (or not); the bound, 0.1 % of pixels,
+// is 2.5x the worst measured (0.038 %).
 TEST(EnvSkips, ResampledSkyMatchesTheDrawnOne) {
   raster::Renderer r(2);
   struct Case {
@@ -147,9 +149,11 @@ TEST(EnvSkips, ResampledSkyMatchesTheDrawnOne) {
         scenes::setEnvSkips(*s, skips);
         scenes::FrameImage img(640, 360, false);
         s->render(r, img.target(), t);
+        EXPECT_EQ(scenes::envFrameStats(*s).facesResampled, resample ? 6 : 0);
         return img;
       };
       const auto a = render(true), b = render(false);
+
       int worst = 0;
       size_t differ = 0;
       for (size_t i = 0; i < a.rgba8.size(); ++i) {
@@ -162,53 +166,67 @@ TEST(EnvSkips, ResampledSkyMatchesTheDrawnOne) {
       std::printf("cube %d, sky %d, %s, t = %.1f: %zu pixels (%.3f %%) differ, by at most %d/255\n", c.cube, c.sky,
                   c.filter, t, differ, 100.0 * double(differ) / double(a.rgba8.size()), worst);
       EXPECT_LE(worst, 1) << c.cube << " " << c.sky << " " << c.filter << " t = " << t;
-      EXPECT_LE(differ, a.rgba8.size() / 100) << c.cube << " " << c.sky << " " << c.filter << " t = " << t;
+      EXPECT_LE(differ, a.rgba8.size() / 1000) << c.cube << " " << c.sky << " " << c.filter << " t = " << t;
     }
 }
 
 // The main view's sky kept across frames (EnvSkips::reuseSky, default on) against
 // drawn every frame: the same bytes over a sequence of frames in one scene object
 // (the sphere moving over the kept sky), after the target's size changes, with the
-// view jittered (the key includes the view-projection) and back; the first frame
-// and every change render it (stats), the others take it from the cache.
+// view jittered (the key includes the view-projection) and back, another derivative
+// scale; with smooth lines and deferred shading too. The first frame and every change
+// render it (stats), the others take it from the cache.
 TEST(EnvSkips, KeptSkyGivesTheSameBytes) {
   raster::Renderer r(2);
-  scenes::SceneOptions o;
-  o.cube_size = 128;
-  o.texture_size = 256;
-  auto kept = scenes::make_env_scene(o);
   struct Step {
     int w, h;
     double t;
-    float jitter;
+    float jitter, derivativeScale;
     bool rendered;
   };
-  const Step steps[] = {{320, 180, 1.0, 0.f, true},  {320, 180, 2.0, 0.f, false}, {320, 180, 12.0, 0.f, false},
-                        {256, 200, 12.0, 0.f, true}, {256, 200, 3.0, 0.25f, true}, {256, 200, 4.0, 0.f, true},
-                        {256, 200, 5.0, 0.f, false}};
-  for (const Step& st : steps) {
-    scenes::RenderSettings rs = kept->render_settings();
-    rs.jitter_x = st.jitter;
-    kept->set_render_settings(rs);
-    scenes::FrameImage a(st.w, st.h, false);
-    kept->render(r, a.target(), st.t);
-    const auto stats = scenes::envFrameStats(*kept);
-    EXPECT_TRUE(stats.skyFromCache) << st.w << "x" << st.h << " t = " << st.t;
-    EXPECT_EQ(stats.skyRendered, st.rendered) << st.w << "x" << st.h << " t = " << st.t;
-    auto drawn = scenes::make_env_scene(o);
-    EnvSkips off;
-    off.reuseSky = false;
-    scenes::setEnvSkips(*drawn, off);
-    drawn->set_render_settings(rs);
-    scenes::FrameImage b(st.w, st.h, false);
-    drawn->render(r, b.target(), st.t);
-    EXPECT_FALSE(scenes::envFrameStats(*drawn).skyFromCache);
-    EXPECT_EQ(a.rgba8, b.rgba8) << st.w << "x" << st.h << " t = " << st.t << " jitter " << st.jitter;
+  // the same aspect at another size (the same view-projection), the derivative scale
+  // alone (the sky's LOD), the jitter alone (the view-projection)
+  const Step steps[] = {{320, 180, 1.0, 0.f, 1.f, true},   {320, 180, 2.0, 0.f, 1.f, false},
+                        {320, 180, 12.0, 0.f, 1.f, false}, {640, 360, 12.0, 0.f, 1.f, true},
+                        {640, 360, 2.0, 0.f, 0.5f, true},  {256, 200, 12.0, 0.f, 1.f, true},
+                        {256, 200, 3.0, 0.25f, 1.f, true}, {256, 200, 4.0, 0.f, 1.f, true},
+                        {256, 200, 5.0, 0.f, 1.f, false}};
+  using Shading = raster::FrameOptions::Shading;
+  for (const auto& [lineAa, shading] : {std::pair{false, Shading::kAuto}, std::pair{true, Shading::kDeferred}}) {
+    scenes::SceneOptions o;
+    o.cube_size = 128;
+    o.texture_size = 256;
+    o.line_aa = lineAa;
+    auto kept = scenes::make_env_scene(o);
+    for (const Step& st : steps) {
+      const std::string what = std::to_string(st.w) + "x" + std::to_string(st.h) + " t = " + std::to_string(st.t) +
+                               " jitter " + std::to_string(st.jitter) + " scale " +
+                               std::to_string(st.derivativeScale) + (lineAa ? " line-aa, deferred" : "");
+      scenes::RenderSettings rs = kept->render_settings();
+      rs.jitter_x = st.jitter;
+      rs.frame.derivative_scale = st.derivativeScale;
+      rs.frame.shading = shading;
+      kept->set_render_settings(rs);
+      scenes::FrameImage a(st.w, st.h, false);
+      kept->render(r, a.target(), st.t);
+      const auto stats = scenes::envFrameStats(*kept);
+      EXPECT_TRUE(stats.skyFromCache) << what;
+      EXPECT_EQ(stats.skyRendered, st.rendered) << what;
+      auto drawn = scenes::make_env_scene(o);
+      EnvSkips off;
+      off.reuseSky = false;
+      scenes::setEnvSkips(*drawn, off);
+      drawn->set_render_settings(rs);
+      scenes::FrameImage b(st.w, st.h, false);
+      drawn->render(r, b.target(), st.t);
+      EXPECT_FALSE(scenes::envFrameStats(*drawn).skyFromCache) << what;
+      EXPECT_EQ(a.rgba8, b.rgba8) << what;
+    }
+    // a float target cannot take a background: the sky is drawn
+    scenes::FrameImage f(64, 36, true);
+    kept->render(r, f.target(), 1.0);
+    EXPECT_FALSE(scenes::envFrameStats(*kept).skyFromCache);
   }
-  // a float target cannot take a background: the sky is drawn
-  scenes::FrameImage f(64, 36, true);
-  kept->render(r, f.target(), 1.0);
-  EXPECT_FALSE(scenes::envFrameStats(*kept).skyFromCache);
 }
 
 // Golden image: tests/data/env_160x90_t1.png, the env scene at 160x90, t = 1, default

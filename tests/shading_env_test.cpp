@@ -294,9 +294,6 @@ double maxRelativeErrorOfPow30(Pow pow30) {
   return worst;
 }
 
-// Repeated squaring for the exponent 30 (--fast-pow) against the double pow, in the
-// SIMD instance: measured 1.4e-6 relative at most (4 squarings and 3 products), well
-// below xsimd::pow's 7.5e-6 (next test).
 // The exact specular power of the SIMD instances, lanes::powNonNegative, is
 // xsimd::pow bit for bit on its domain x >= 0: 0, denormals, 1, random values in
 // (0, 1] and above, for the scenes' exponents and others.
@@ -319,6 +316,9 @@ TEST(Phong, ExactPowIsXsimdPowOnNonNegativeBases) {
   EXPECT_GT(compared, 20000);
 }
 
+// Repeated squaring for the exponent 30 (--fast-pow) against the double pow, in the
+// SIMD instance: measured 1.4e-6 relative at most (4 squarings and 3 products), well
+// below xsimd::pow's 7.5e-6 (next test).
 TEST(Phong, SquaringPowRelativeErrorIsSmall) {
   const double worst = maxRelativeErrorOfPow30(
       [](lanes::vfloat x) { return shading::specularPower(x, 30.f, shading::SpecularPow::Squaring); });

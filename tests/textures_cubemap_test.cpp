@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "textures/cubemap.h"
@@ -464,6 +465,10 @@ TEST(CubeMap, ResampledFaceEqualsPerPixelLookups) {
   nearest.filter = Filter::Nearest;
   std::vector<uint32_t> out(64);
   EXPECT_THROW(resampleCubeFace(sky, nearest, 0, 0.f, 0.1f, 0.f, 0.1f, out.data(), 8, 8, 8), std::invalid_argument);
+  for (float bad : {std::nanf(""), std::numeric_limits<float>::infinity()}) {
+    EXPECT_THROW(resampleCubeFace(sky, Sampler{}, 0, bad, 0.1f, 0.f, 0.1f, out.data(), 8, 8, 8), std::invalid_argument);
+    EXPECT_THROW(resampleCubeFace(sky, Sampler{}, 0, 0.f, 0.1f, 0.f, bad, out.data(), 8, 8, 8), std::invalid_argument);
+  }
 }
 
 // lane::windowPairs (row loads and permutes) returns exactly what gatherPair does,

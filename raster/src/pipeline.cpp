@@ -93,7 +93,6 @@ void Frame::render_offsets(Renderer& r, std::span<const std::array<int32_t, 2>> 
                            const SampleSums& sums) const {
   if (offsets.empty()) return;
   if (!options_.sample_offsets) throw std::invalid_argument("Frame::render_offsets: the frame has no sample offsets");
-  if (options_.background) throw std::invalid_argument("Frame::render_offsets: the frame has a background");
   for (const auto& o : offsets)
     if (o[0] < -kSubPixel / 2 || o[0] >= kSubPixel / 2 || o[1] < -kSubPixel / 2 || o[1] >= kSubPixel / 2)
       throw std::invalid_argument("Frame::render_offsets: a sample offset leaves the pixel");

@@ -11,6 +11,7 @@
 #include "scenes/env.h"
 #include "scenes/textures_option.h"
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -249,10 +250,12 @@ class EnvScene final : public Scene {
       raster::FrameOptions cubeOptions;  // not supersampled: only the shading mode carries over
       cubeOptions.reference = settings_.frame.reference;
       const bool resample = resampleSkyOk(centre);
+      resampledFaces_.store(0, std::memory_order_relaxed);
       renderCubePass(
           r, *cube, cubeFrames_, centre, faceMask, lastLevel, cubeOptions, resample,
           [&](const CubeFacePass& p) {
             if (resample) resampleSkyFace(*cube, p.face, centre);
+            if (resample) resampledFaces_.fetch_add(1, std::memory_order_relaxed);
             drawWorld(r, p.frame, p.viewProj, p.eye, true, resample ? 0x3Fu & ~(1u << p.face) : 0x3Fu);
           },
           mainView);
@@ -261,6 +264,7 @@ class EnvScene final : public Scene {
         for (int f = 0; f < 6; ++f)
           for (int l = (faceMask >> f & 1u) ? lastLevel + 1 : 1; l < cube->levels(); ++l) fillTexels(*cube, f, l, kMagenta);
       stats_.cubePass = true;
+      lastResampled_ = resampledFaces_.load(std::memory_order_relaxed);
       stats_.cubeSize = cube->size(0);
       stats_.faceMask = faceMask;
       stats_.facesRendered = __builtin_popcount(faceMask);
@@ -269,10 +273,12 @@ class EnvScene final : public Scene {
     } else {
       stats_ = {};
       lastCube_ = nullptr;
+      lastResampled_ = 0;
     }
 
     if (!mainRecorded) mainView();
     stats_.skyFromCache = skyFromCache;
+    stats_.facesResampled = lastResampled_;
     stats_.skyRendered = skyRendered;
   }
 
@@ -361,7 +367,13 @@ class EnvScene final : public Scene {
       sky.viewProj = vp;
       sky.sky = &sky_;
       sky.sampler = sampler_;
-      f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices), box);
+      if (faces == 0x3F) {
+        f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices), box);
+        return;
+      }
+      for (int face = 0; face < 6; ++face)
+        if (faces >> face & 1u)
+          f.draw(r, sky, std::span(box_.vertices), std::span(box_.indices).subspan(size_t(6 * face), 6), box);
       return;
     }
     // one draw per box face, each on its known cube face (SkyFaceProgram)
@@ -402,11 +414,17 @@ class EnvScene final : public Scene {
   /// skyCache_ holds the sky box alone as the main view draws it for view-projection
   /// vp into a target of that size with the frame's options (their derivative scale
   /// sets the LOD); rendered when any of them changed. True when it was rendered.
+  /// A frame recorded with the kept sky reads it when rendered: it must be rendered
+  /// before the scene records a frame with another key (the one caller that records
+  /// several frames before rendering them, render_quality's sample batches, records
+  /// float colours, for which the sky is drawn).
   bool updateSkyCache(raster::Renderer& r, const glm::mat4& vp, const raster::RenderTarget& target) {
     SkyCache& c = skyCache_;
     const raster::FrameOptions& o = settings_.frame;
+    // (the size twice: the frame reads width x height texels of it)
     if (c.valid && c.vp == vp && c.width == target.width && c.height == target.height &&
-        c.derivativeScale == o.derivative_scale && c.shading == o.shading)
+        c.texels.size() == size_t(target.width) * size_t(target.height) && c.derivativeScale == o.derivative_scale &&
+        c.shading == o.shading)
       return false;
     c.valid = false;
     c.texels.assign(size_t(target.width) * size_t(target.height), 0u);
@@ -450,6 +468,8 @@ class EnvScene final : public Scene {
     std::vector<uint32_t> texels;  ///< width x height, rows packed
   } skyCache_;
   raster::Frame skyFrame_;
+  std::atomic<int> resampledFaces_{0};  ///< counted by the faces' recording tasks
+  int lastResampled_ = 0;               ///< ... of the last cube pass
 };
 
 EnvScene& asEnv(Scene& s) {

@@ -217,6 +217,8 @@ void resampleCubeFace(const CubeMap& c, const Sampler& smp, int face, float s0, 
   using I = lanes::vint;
   constexpr int W = lanes::kWidth;
   if (smp.filter == Filter::Nearest) throw std::invalid_argument("resampleCubeFace: Nearest is not resampled");
+  if (!std::isfinite(s0) || !std::isfinite(ds) || !std::isfinite(t0) || !std::isfinite(dt))
+    throw std::invalid_argument("resampleCubeFace: a coordinate or step is not finite");
   if (c.empty() || width <= 0 || height <= 0) return;
   face = std::clamp(face, 0, 5);
   // sampleCubeFace's level pair and blend for derivatives (ds, 0), (0, dt), computed

@@ -97,9 +97,9 @@ struct FrameOptions {
   /// A background: tiles start from this RGBA8 image of the target's size (rows
   /// background_stride texels apart, 0: the width) instead of the clear colour (the
   /// clear depth still applies), and tiles no draw touches are copied from it. It may
-  /// be the target's own colour buffer, filled beforehand (nothing is copied then).
-  /// Only for frames of 8-bit colour rendered with render() or render_frames();
-  /// begin() and render_offsets() refuse it otherwise.
+  /// be the target's own colour buffer, filled beforehand (nothing is copied then; the
+  /// strides must agree). Only for frames of 8-bit colour without sample offsets,
+  /// rendered with render() or render_frames(); begin() refuses it otherwise.
   const uint32_t* background = nullptr;
   int background_stride = 0;
 };
@@ -298,8 +298,12 @@ class Frame {
 
   /// Starts a new frame; keeps the memory of earlier frames for reuse.
   void begin(const RenderTarget& target, const ClearValues& clear, const FrameOptions& options = {}) {
-    if (options.background && (!target.rgba8 || target.rgba32f || options.float_colour))
-      throw std::invalid_argument("Frame::begin: a background needs an 8-bit colour target and no float colour");
+    if (options.background && (!target.rgba8 || target.rgba32f || options.float_colour || options.sample_offsets))
+      throw std::invalid_argument(
+          "Frame::begin: a background needs an 8-bit colour target, no float colour and no sample offsets");
+    if (options.background == target.rgba8 && options.background &&
+        (options.background_stride > 0 ? options.background_stride : target.width) != target.rgba8_stride())
+      throw std::invalid_argument("Frame::begin: the target's own colours as background with another row stride");
     target_ = target;
     clear_ = clear;
     options_ = options;
@@ -475,11 +479,13 @@ class Frame {
   /// Renders one tile (index tile) of this frame with the given buffers.
   void render_tile(int tile, TileBuffers& tb, DeferredTile& ds) const;
   /// Rasterizes and shades one tile into tb without writing it out; false (tb
-  /// untouched) when no primitive touches the tile, which then holds the clear values.
+  /// untouched) when no primitive touches the tile, which then holds the clear values
+  /// (the background's pixels with FrameOptions::background).
   /// s: which pixels are drawn and where they are sampled (default: all, at the centres).
   bool shade_tile(int tile, TileBuffers& tb, DeferredTile& ds, const TileSample& s = {}) const;
   /// Whether a primitive of this frame touches the tile (by its binning box); a tile
-  /// none touches is rendered as the clear values, every pixel alike.
+  /// none touches is rendered as the clear values, every pixel alike (without a
+  /// FrameOptions::background).
   bool touched(int tile) const {
     for (size_t i = 0; i < used_; ++i)
       if (draws_[i]->touches(tile)) return true;

@@ -38,10 +38,13 @@ struct EnvSkips {
   /// Not a skip but a fast path of the cube pass (on by default): the sky box face a
   /// cube face looks at, parallel to its image plane, is resampled into the face as a
   /// background (textures::resampleCubeFace: one level pair per face, rows filtered
-  /// once) instead of drawn, where that is proven to give the drawn image: the
-  /// objects drawn before the sky lie inside the box, the camera too, and the face
-  /// is within the far plane. Off draws every box face. The two differ by the
-  /// rounding of the interpolated face coordinates (measured in tests/test_env).
+  /// once) instead of drawn, where the background is proven to be what the drawn
+  /// face would leave (the objects drawn before the sky lie inside the box, the
+  /// camera too, and the face is within the far plane). Not byte-identical: the
+  /// face coordinates are exact instead of interpolated per pixel, which moves 1/255
+  /// on at most 0.04 % of the image's pixels (tests/scenes_env_test.cpp); the default
+  /// env image differs from the drawn one, and from earlier versions, by that. Off
+  /// draws every box face.
   bool resampleSky = true;
   /// (d) the main view's sky box, which depends only on the camera, the projection,
   /// the target's size and the frame's options (the sky and the sampler are the
@@ -62,6 +65,7 @@ struct EnvFrameStats {
   int cubeSize = 0;       ///< face size rendered (SceneOptions::cube_size unless adaptive_cube)
   bool skyFromCache = false;  ///< the main view's sky came from the kept one (EnvSkips::reuseSky)
   bool skyRendered = false;   ///< ... which this frame rendered (first frame, or settings changed)
+  int facesResampled = 0;     ///< cube faces whose sky was resampled (EnvSkips::resampleSky)
 };
 
 /// The env scene; SceneOptions: helpers, sky_dir (loaded with textures::loadCubeMap;
