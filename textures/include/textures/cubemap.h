@@ -329,6 +329,8 @@ inline lanes::Rgba<F> sampleCubeFace(const CubeMap& c, const Sampler& smp, int f
   if (smp.filter != Filter::Trilinear) return detail::sampleCubeAt(c, smp, face, cc, F(0.f));
   const F n2 = F(float(c.size(0)) * float(c.size(0)));
   const F rho2 = n2 * lanes::max(sx * sx + tx * tx, sy * sy + ty * ty);
+  // magnified everywhere (lambda <= 0): level 0, no blend, as sampleCubeAt gives
+  if (lanes::all(rho2 <= F(1.f))) return toRgba<Format::Rgba8, F>(detail::cubeBilinearAt<F>(c, face, s, t, 0));
   return detail::sampleCubeAt(c, smp, face, cc, detail::lodOfRho2(rho2, smp.fastLog2));
 }
 
@@ -341,7 +343,7 @@ inline lanes::Rgba<F> sampleCubeFace(const CubeMap& c, const Sampler& smp, int f
 /// blended along t (the same operations in the same order as the per-lane lookup).
 /// What a camera sees of a plane parallel to its image plane, such as the sky box face
 /// a cube-map camera looks at. Bilinear and Trilinear; throws std::invalid_argument
-/// for Nearest.
+/// for Nearest and for a coordinate or step that is not finite.
 void resampleCubeFace(const CubeMap& c, const Sampler& smp, int face, float s0, float ds, float t0, float dt,
                       uint32_t* out, int width, int height, size_t stride, bool opaque = false);
 
