@@ -11,7 +11,6 @@
 #include "scenes/env.h"
 #include "scenes/textures_option.h"
 
-#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -32,6 +31,11 @@
 
 namespace scenes {
 
+namespace {
+constexpr float kSkyHalf = 500.f;  // BoxGeometry(1000, 1000, 1000) at the origin
+constexpr float kCubeNear = 0.1f, kCubeFar = 1000.f;
+}  // namespace
+
 raster::CullMode cubePassCull(raster::CullMode mainPass) {
   static_assert(kCubeFaceProjMirrors, "the cull swap assumes cubeFaceProj mirrors the image");
   switch (mainPass) {
@@ -46,7 +50,7 @@ void renderCubePass(raster::Renderer& r, textures::CubeMap& cube, std::array<ras
                     bool faceBackgrounds, const std::function<void(const CubeFacePass&)>& draw,
                     const std::function<void()>& alongside) {
   const int n = cube.size(0);
-  const glm::mat4 proj = cubeFaceProj(0.1f, 1000.f);  // EnvScene's kCubeNear, kCubeFar
+  const glm::mat4 proj = cubeFaceProj(kCubeNear, kCubeFar);
   std::array<raster::Frame*, 6> active{};
   std::array<int, 6> faces{};
   size_t count = 0;
@@ -90,8 +94,6 @@ namespace {
 
 constexpr uint32_t kMagenta = 0xFFFF00FFu;
 constexpr glm::vec3 kKnotOffset(15.f, 0.f, 0.f), kCylinderOffset(-15.f, -5.f, 0.f);
-constexpr float kSkyHalf = 500.f;  // BoxGeometry(1000, 1000, 1000) at the origin
-constexpr float kCubeNear = 0.1f, kCubeFar = 1000.f;
 
 glm::vec3 sphereCentre(double t) { return {float(25.0 * std::sin(t / 2)), 5.f, float(25.0 * std::cos(t / 2))}; }
 
@@ -250,12 +252,10 @@ class EnvScene final : public Scene {
       raster::FrameOptions cubeOptions;  // not supersampled: only the shading mode carries over
       cubeOptions.reference = settings_.frame.reference;
       const bool resample = resampleSkyOk(centre);
-      resampledFaces_.store(0, std::memory_order_relaxed);
       renderCubePass(
           r, *cube, cubeFrames_, centre, faceMask, lastLevel, cubeOptions, resample,
           [&](const CubeFacePass& p) {
             if (resample) resampleSkyFace(*cube, p.face, centre);
-            if (resample) resampledFaces_.fetch_add(1, std::memory_order_relaxed);
             drawWorld(r, p.frame, p.viewProj, p.eye, true, resample ? 0x3Fu & ~(1u << p.face) : 0x3Fu);
           },
           mainView);
@@ -264,7 +264,7 @@ class EnvScene final : public Scene {
         for (int f = 0; f < 6; ++f)
           for (int l = (faceMask >> f & 1u) ? lastLevel + 1 : 1; l < cube->levels(); ++l) fillTexels(*cube, f, l, kMagenta);
       stats_.cubePass = true;
-      lastResampled_ = resampledFaces_.load(std::memory_order_relaxed);
+      stats_.facesResampled = resample ? __builtin_popcount(faceMask) : 0;
       stats_.cubeSize = cube->size(0);
       stats_.faceMask = faceMask;
       stats_.facesRendered = __builtin_popcount(faceMask);
@@ -273,12 +273,10 @@ class EnvScene final : public Scene {
     } else {
       stats_ = {};
       lastCube_ = nullptr;
-      lastResampled_ = 0;
     }
 
     if (!mainRecorded) mainView();
     stats_.skyFromCache = skyFromCache;
-    stats_.facesResampled = lastResampled_;
     stats_.skyRendered = skyRendered;
   }
 
@@ -299,12 +297,20 @@ class EnvScene final : public Scene {
   /// the face's axis of a point inside is below the face's). Margins of 0.1 %.
   bool resampleSkyOk(glm::vec3 c) const {
     if (!skips_.resampleSky || settings_.frame.reference || sampler_.filter == textures::Filter::Nearest) return false;
-    const float inside = kSkyHalf * 0.999f;
     float maxC = 0.f;
     for (int a = 0; a < 3; ++a) maxC = std::max(maxC, std::abs(c[a]));
-    return maxC < inside && objectsExtent_ < inside && kSkyHalf + maxC < kCubeFar * 0.999f &&
+    return insideSkyBox(c, 0.f) && objectsInsideSkyBox() && kSkyHalf + maxC < kCubeFar * 0.999f &&
            kSkyHalf - maxC > kCubeNear * 1.001f;
   }
+
+  /// The ball of `radius` around p strictly inside the sky box, with a 0.1 % margin.
+  static bool insideSkyBox(glm::vec3 p, float radius) {
+    for (int a = 0; a < 3; ++a)
+      if (!(std::abs(p[a]) + radius < kSkyHalf * 0.999f)) return false;
+    return true;
+  }
+  /// Every knot and cylinder vertex strictly inside the sky box (margin 0.1 %).
+  bool objectsInsideSkyBox() const { return objectsExtent_ < kSkyHalf * 0.999f; }
 
   /// Face `face` of the sky box, seen by the cube camera at c, resampled into level 0
   /// of that face of `cube`. Pixel (x, y) of the face looks along d =
@@ -398,10 +404,8 @@ class EnvScene final : public Scene {
     const raster::FrameOptions& o = settings_.frame;
     if (!skips_.reuseSky || o.reference || o.float_colour || o.sample_offsets || !target.rgba8 || target.rgba32f)
       return false;
-    const float inside = kSkyHalf * 0.999f;
-    for (int a = 0; a < 3; ++a)
-      if (std::abs(camera_.position[a]) >= inside || std::abs(sphereCentre[a]) + 5.f >= inside) return false;
-    if (objectsExtent_ >= inside) return false;
+    if (!insideSkyBox(camera_.position, 0.f) || !insideSkyBox(sphereCentre, 5.f) || !objectsInsideSkyBox())
+      return false;
     const glm::mat4 view = camera_.view();
     for (int k = 0; k < 8; ++k) {
       const glm::vec4 corner((k & 1) ? kSkyHalf : -kSkyHalf, (k & 2) ? kSkyHalf : -kSkyHalf,
@@ -468,8 +472,6 @@ class EnvScene final : public Scene {
     std::vector<uint32_t> texels;  ///< width x height, rows packed
   } skyCache_;
   raster::Frame skyFrame_;
-  std::atomic<int> resampledFaces_{0};  ///< counted by the faces' recording tasks
-  int lastResampled_ = 0;               ///< ... of the last cube pass
 };
 
 EnvScene& asEnv(Scene& s) {
