@@ -51,6 +51,16 @@ void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc,
   RASTER_ASSERT(kRefine == (tc.refine != nullptr));
   RASTER_ASSERT(tc.sample_x >= -kSubPixel / 2 && tc.sample_x < kSubPixel / 2 && tc.sample_y >= -kSubPixel / 2 &&
                 tc.sample_y < kSubPixel / 2);
+  const EdgeSetup& e = t.edge;
+  // Region: the bounding box cut to the tile, tile-relative, inclusive.
+  const TileRegion region = tile_region(e, tc);
+  if (!region.drawn(tc)) return;
+  const int rx0 = region.x0, rx1 = region.x1, ry0 = region.y0, ry1 = region.y1;
+  // forward shading: the triangle's attributes and edge functions in this tile
+  // (deferred shading keeps them in the tile's attribute buffer)
+  [[maybe_unused]] const detail::LaneAttrs<N, P::kDerivatives> attrs =
+      kDeferred ? detail::LaneAttrs<N, P::kDerivatives>{} : detail::broadcast_attrs<N, P::kDerivatives>(t);
+  [[maybe_unused]] const detail::TileEdges te = kDeferred ? detail::TileEdges{} : detail::tile_edges(t, tc);
   auto emit = [&](int px, int py, vmask cover) {
     RASTER_ASSERT((px & 3) == 0 && (py & 1) == 0);  // packets start on 4x2 boundaries
     if constexpr (kRefine) {
@@ -60,14 +70,9 @@ void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc,
     if constexpr (kDeferred) {
       detail::visibility_packet<N, kTest, kWrite>(t, tc, px, py, cover, id);
     } else {
-      detail::shade_packet<P, N, kTest, kWrite, kFloat, kRef>(prog, t, tc, px, py, cover);
+      detail::shade_packet<P, N, kTest, kWrite, kFloat, kRef>(prog, t, attrs, te, tc, px, py, cover);
     }
   };
-  const EdgeSetup& e = t.edge;
-  // Region: the bounding box cut to the tile, tile-relative, inclusive.
-  const TileRegion region = tile_region(e, tc);
-  if (!region.drawn(tc)) return;
-  const int rx0 = region.x0, rx1 = region.x1, ry0 = region.y0, ry1 = region.y1;
 
   // Edge values at the tile origin (64-bit) and the corner offsets per block size.
   int64_t et[3];

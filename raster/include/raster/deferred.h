@@ -2,15 +2,17 @@
 // once in full packets.
 //
 // The visibility pass depth-tests every triangle of the tile and records the id of
-// the winner per pixel; each triangle's planes go to the tile's attribute buffer in
-// rasterization order. The shading pass then walks the tile once per draw: packets
-// whose lanes hold one triangle broadcast its planes, mixed packets gather each
-// lane's. The arithmetic per lane is that of forward shading, so the image is the
-// same byte for byte (tested); under adaptive supersampling only the refined pixels
-// are packed into full packets and scattered back.
+// the winner per pixel; each triangle's attributes (its exact edge functions over
+// the tile, its vertices' 1/w and varyings, packet.h) go to the tile's attribute
+// buffer in rasterization order. The shading pass then walks the tile once per
+// draw: packets whose lanes hold one triangle broadcast its attributes, mixed
+// packets gather each lane's. The arithmetic per lane is that of forward shading, so
+// the image is the same byte for byte (tested); under adaptive supersampling only
+// the refined pixels are packed into full packets and scattered back.
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "raster/check.h"
@@ -46,27 +48,60 @@ struct DeferredTile {
 
 namespace detail {
 
-/// Floats per triangle in the deferred attribute buffer: x0, y0, the 1/w plane and
-/// the N varying planes.
-template <int N>
-inline constexpr int kAttrStride = 5 + 3 * N;
+/// Floats per triangle in the deferred attribute buffer: the tile's exact edge
+/// functions (TileEdges: t as three doubles, a and b as floats, exact), 1/w and the
+/// N varyings of the vertices, the gradients of 1/w and of the K varying/w with
+/// derivatives, and the area.
+template <int N, int K>
+inline constexpr int kAttrStride = 12 + 3 + 3 * N + 2 + 2 * K + 1;
 
-template <int N>
-inline void store_attrs(const TriSetup<N>& t, float* a) {
-  a[0] = t.x0, a[1] = t.y0, a[2] = t.w.q0, a[3] = t.w.qx, a[4] = t.w.qy;
-  for (int i = 0; i < N; ++i) a[5 + 3 * i] = t.v[i].q0, a[6 + 3 * i] = t.v[i].qx, a[7 + 3 * i] = t.v[i].qy;
+template <int N, int K>
+inline void store_attrs(const TriSetup<N>& t, const TileContext& tc, float* a) {
+  const TileEdges te = tile_edges(t, tc);
+  std::memcpy(a, te.t, sizeof(te.t));
+  for (int k = 0; k < 3; ++k) a[6 + k] = float(te.a[k]), a[9 + k] = float(te.b[k]);  // 256 A: exact
+  float* p = a + 12;
+  for (int k = 0; k < 3; ++k) *p++ = t.inv_w[k];
+  for (int i = 0; i < N; ++i)
+    for (int k = 0; k < 3; ++k) *p++ = t.var[i][k];
+  *p++ = t.w.qx, *p++ = t.w.qy;
+  for (int i = 0; i < K; ++i) *p++ = t.v[i].qx, *p++ = t.v[i].qy;
+  *p++ = t.area;
 }
 
-/// The planes of each lane's triangle from the deferred attribute buffer, lane l's
-/// at attrs + off[l] (store_attrs' layout).
-template <int N>
-[[gnu::always_inline]] inline LanePlanes<N> gather_planes(const float* attrs, const vint& off) {
-  LanePlanes<N> p;
-  p.x0 = gather(attrs, off), p.y0 = gather(attrs + 1, off);
-  for (int k = 0; k < 3; ++k) p.w[k] = gather(attrs + 2 + k, off);
+/// One triangle's attributes from the buffer (store_attrs' layout), broadcast.
+template <int N, int K>
+[[gnu::always_inline]] inline void load_attrs(const float* a, LaneAttrs<N, K>& pl, TileEdges& te) {
+  std::memcpy(te.t, a, sizeof(te.t));
+  for (int k = 0; k < 3; ++k) te.a[k] = a[6 + k], te.b[k] = a[9 + k];
+  const float* p = a + 12;
+  for (int k = 0; k < 3; ++k) pl.inv_w[k] = vfloat(*p++);
   for (int i = 0; i < N; ++i)
-    for (int k = 0; k < 3; ++k) p.v[i][k] = gather(attrs + 5 + 3 * i + k, off);
-  return p;
+    for (int k = 0; k < 3; ++k) pl.v[i][k] = vfloat(*p++);
+  pl.wdx = vfloat(p[0]), pl.wdy = vfloat(p[1]);
+  p += 2;
+  for (int i = 0; i < K; ++i) pl.vdx[i] = vfloat(p[0]), pl.vdy[i] = vfloat(p[1]), p += 2;
+  pl.area = vfloat(*p);
+}
+
+/// Each lane's triangle's attributes and edge functions, lane l's at attrs + off[l]
+/// (store_attrs' layout).
+template <int N, int K>
+[[gnu::always_inline]] inline void gather_attrs(const float* attrs, const vint& off, LaneAttrs<N, K>& pl,
+                                                LaneDoubles (&t)[3], LaneDoubles (&a)[3], LaneDoubles (&b)[3]) {
+  for (int k = 0; k < 3; ++k) {
+    t[k] = LaneDoubles::gather(attrs + 2 * k, off);
+    a[k] = LaneDoubles::from(gather(attrs + 6 + k, off));
+    b[k] = LaneDoubles::from(gather(attrs + 9 + k, off));
+  }
+  const float* p = attrs + 12;
+  for (int k = 0; k < 3; ++k) pl.inv_w[k] = gather(p++, off);
+  for (int i = 0; i < N; ++i)
+    for (int k = 0; k < 3; ++k) pl.v[i][k] = gather(p++, off);
+  pl.wdx = gather(p, off), pl.wdy = gather(p + 1, off);
+  p += 2;
+  for (int i = 0; i < K; ++i) pl.vdx[i] = gather(p, off), pl.vdy[i] = gather(p + 1, off), p += 2;
+  pl.area = gather(p, off);
 }
 
 /// Deferred shading, visibility pass: depth test and write, and the triangle id of
@@ -84,30 +119,32 @@ inline void visibility_packet(const TriSetup<N>& t, const TileContext& tc, int p
 
 /// Deferred shading, shading pass: shades every pixel of the tile whose visible
 /// triangle id lies in [first, end), the ids of one draw, whose attributes are at
-/// attrs[(id - first) * kAttrStride<N>]. Packets mixing triangles gather each lane's
-/// planes; the arithmetic per lane is that of forward shading, so the image is the
-/// same byte for byte.
+/// attrs[(id - first) * kAttrStride<N, K>]. Packets mixing triangles gather each
+/// lane's attributes; the arithmetic per lane is that of forward shading (the edge
+/// functions are exact integers either way), so the image is the same byte for byte.
 template <class P, int N, bool kFloat, bool kRef, bool kRefine>
 void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, int32_t first, int32_t end) {
   RASTER_ASSERT(first <= end && kRefine == (tc.refine != nullptr));
-  constexpr int S = kAttrStride<N>;
+  constexpr int K = P::kDerivatives;
+  constexpr int S = kAttrStride<N, K>;
   const auto packet = [&](int px, int py) {
     const vint id = vint::load_aligned(tc.tb->vis + tile_index(px, py));
     const vimask mine = (id >= vint(first)) && (id < vint(end));
     if (xsimd::none(mine)) return;
     const vint local = xsimd::select(mine, id - vint(first), vint(0));
     const int32_t l0 = local.get(0);
-    LanePlanes<N> pl;
+    LaneAttrs<N, K> pl;
+    vfloat e[3];
     if (xsimd::all(local == vint(l0))) {
-      const float* a = attrs + size_t(l0) * S;
-      pl.x0 = vfloat(a[0]), pl.y0 = vfloat(a[1]);
-      for (int k = 0; k < 3; ++k) pl.w[k] = vfloat(a[2 + k]);
-      for (int i = 0; i < N; ++i)
-        for (int k = 0; k < 3; ++k) pl.v[i][k] = vfloat(a[5 + 3 * i + k]);
+      TileEdges te;
+      load_attrs<N, K>(attrs + size_t(l0) * S, pl, te);
+      packet_edge_values(te, px, py, e);
     } else {
-      pl = gather_planes<N>(attrs, local * vint(S));
+      LaneDoubles t[3], a[3], b[3];
+      gather_attrs<N, K>(attrs, local * vint(S), pl, t, a, b);
+      edge_values(t, a, b, vfloat(float(px)) + lane_dx(), vfloat(float(py)) + lane_dy(), e);
     }
-    shade_lanes<P, N, kFloat, kRef>(prog, pl, tc, px, py, xsimd::bool_cast(mine));
+    shade_lanes<P, N, kFloat, kRef>(prog, pl, tc, e, px, py, xsimd::bool_cast(mine));
   };
   if constexpr (kRefine) {
     // Adaptive: only the refined packets, about half of whose lanes are drawn. This
@@ -115,16 +152,18 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
     // with its own pixel, and shaded with shade_lanes' arithmetic per lane (the
     // same bits), then scattered back.
     alignas(64) int32_t off[kLanes], pix[kLanes];
-    alignas(64) float bx[kLanes], by[kLanes], dx[kLanes], dy[kLanes];
+    alignas(64) float bx[kLanes], by[kLanes];
     int n = 0;
     const auto flush = [&] {
       for (int l = n; l < kLanes; ++l)  // idle lanes repeat the first (masked off)
-        off[l] = off[0], pix[l] = pix[0], bx[l] = bx[0], by[l] = by[0], dx[l] = dx[0], dy[l] = dy[0];
-      const LanePlanes<N> pl = gather_planes<N>(attrs, vint::load_aligned(off));
-      const vfloat fx = vfloat::load_aligned(bx) + vfloat::load_aligned(dx) - pl.x0;
-      const vfloat fy = vfloat::load_aligned(by) + vfloat::load_aligned(dy) - pl.y0;
+        off[l] = off[0], pix[l] = pix[0], bx[l] = bx[0], by[l] = by[0];
+      LaneAttrs<N, K> pl;
+      LaneDoubles t[3], a[3], b[3];
+      gather_attrs<N, K>(attrs, vint::load_aligned(off), pl, t, a, b);
+      vfloat e[3];
+      edge_values(t, a, b, vfloat::load_aligned(bx), vfloat::load_aligned(by), e);
       const vmask cover = xsimd::bool_cast(lane_index() < vint(n));
-      auto c = shade_at<P, N, kRef>(prog, pl, tc, fx, fy, cover);
+      auto c = shade_at<P, N, kRef>(prog, pl, tc, e, cover);
       alignas(64) uint32_t c8[kLanes];
       xsimd::bitwise_cast<vuint>(pack_rgba8(c.r, c.g, c.b, c.a)).store_aligned(c8);
       alignas(64) float cf[4][kLanes];
@@ -140,12 +179,11 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
     for (int p = 0; p < tc.refine->npackets; ++p) {
       const int i0 = tc.refine->packets[p];
       const TilePixel o = packet_origin(i0);
-      const float px = float(tc.x0 + o.x) + tc.cx(), py = float(tc.y0 + o.y) + tc.cy();
       const int32_t* vis = tc.tb->vis + i0;
       for (int l = 0; l < kLanes; ++l) {
         if (vis[l] < first || vis[l] >= end) continue;
         off[n] = (vis[l] - first) * S, pix[n] = i0 + l;
-        bx[n] = px, by[n] = py, dx[n] = float(kLaneX[l]), dy[n] = float(kLaneY[l]);
+        bx[n] = float(o.x + kLaneX[l]), by[n] = float(o.y + kLaneY[l]);
         if (++n == kLanes) flush();
       }
     }

@@ -99,8 +99,8 @@ struct DrawOf final : DrawRecord {
               const TriSetup<N>& t = ch.prims[ch.bins.items[i]];
               if (!tile_region(t.edge, tc).drawn(tc)) continue;  // before its attributes are stored
               const size_t at = ds.attrs.size();
-              ds.attrs.resize(at + kAttrStride<N>);
-              store_attrs(t, ds.attrs.data() + at);
+              ds.attrs.resize(at + kAttrStride<N, P::kDerivatives>);
+              store_attrs<N, P::kDerivatives>(t, tc, ds.attrs.data() + at);
               raster_triangle<P, N, decltype(test)::value, decltype(write)::value, false, false, true,
                               decltype(rf)::value>(prog, t, tc, ds.next_id++);
             }

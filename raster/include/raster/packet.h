@@ -1,14 +1,29 @@
 // packet.h: one packet's interpolation, depth test, shading and masked write,
 // shared by forward and deferred shading.
 //
-// Varyings are perspective-correct: v = P / Q with P and Q affine in the pixel
-// position (planes set up per triangle, setup.h), and their screen derivatives are
-// exact, dv/dx = (P_x - v Q_x) / Q, scaled by the frame's derivative scale (1/n at
-// n x n samples) so texture filters match the sample spacing. A packet is shaded
-// whole; uncovered lanes are helper lanes and are not written.
+// Varyings are perspective-correct, from the exact edge functions (setup.h): at a
+// sample, E_k (an integer below 2^50, evaluated exactly in double and rounded to
+// float) is the weight of vertex k times the doubled area, so with p_k = E_k / w_k
+// the interpolated 1/w is q = (p_0 + p_1 + p_2) / area and varying i is
+//   v_i = l_0 v_i0 + l_1 v_i1 + l_2 v_i2,   l_k = p_k / (p_0 + p_1 + p_2),
+// the perspective barycentrics. A covered sample has every E_k >= 0, so q is a sum
+// of positive terms and the l_k are positive: nothing cancels, however thin and long
+// the triangle and wherever the sample. Counting the roundings (E_k and 1/w_k once
+// each, the product, two additions, the reciprocal, l_k, then three for v_i), with
+// u = 2^-24 and w*, v* the exact values for the snapped vertices:
+//   |w - w*| <= 2^-20 w*   (w = 1/q; the same for q),
+//   |v_i - v_i*| <= 2^-20 (l_0 |v_i0| + l_1 |v_i1| + l_2 |v_i2|)   (2^-20 = 16 u;
+//   13 u to first order), for vertex 1/w_k normal floats (w_k < 2^126); tested on
+//   slivers and fans with w in 0.1..1000 (tests/raster_interp_test.cpp). The planes
+//   this replaced, evaluated 8000 px from their origin, gave q <= 0.
+// The screen derivatives are exact, dv/dx = (P_x - v Q_x) / Q with P = v/w and Q =
+// 1/w (their planes' gradients, setup.h), scaled by the frame's derivative scale
+// (1/n at n x n samples) so texture filters match the sample spacing. A packet is
+// shaded whole; uncovered lanes are helper lanes and are not written.
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 
 #include "raster/framebuffer.h"
 #include "raster/program.h"
@@ -21,69 +36,117 @@ namespace raster {
 
 namespace detail {
 
-/// The interpolation planes of each lane's triangle: broadcast from one triangle
-/// (forward shading) or gathered per lane (deferred shading).
+/// The exact edge functions of a triangle over one tile: E_k at tile pixel (x, y),
+/// sampled as the tile context says, is t_k + a_k x + b_k y (a_k = 256 A_k, b_k =
+/// 256 B_k). Every term is an integer below 2^50 (fixed_point.h: |A|, |B| <= 2^24
+/// with the clipper's margin, |C| <= 2^48), so double holds it exactly.
+struct TileEdges {
+  double t[3], a[3], b[3];
+};
 template <int N>
-struct LanePlanes {
-  vfloat x0, y0;
-  vfloat w[3];
+inline TileEdges tile_edges(const TriSetup<N>& t, const TileContext& tc) {
+  TileEdges te;
+  for (int k = 0; k < 3; ++k) {
+    const int64_t A = t.edge.A[k], B = t.edge.B[k];
+    const int64_t e =
+        t.e_centre[k] + A * (tc.sample_x + int64_t(kSubPixel) * tc.x0) + B * (tc.sample_y + int64_t(kSubPixel) * tc.y0);
+    RASTER_ASSERT(e > -(int64_t(1) << 53) && e < (int64_t(1) << 53));
+    te.t[k] = double(e), te.a[k] = double(A * kSubPixel), te.b[k] = double(B * kSubPixel);
+  }
+  return te;
+}
+
+/// Each lane's triangle's vertex attributes and gradients (setup.h): broadcast from
+/// one triangle (forward shading) or gathered per lane (deferred shading).
+template <int N, int K>
+struct LaneAttrs {
+  vfloat inv_w[3];
   vfloat v[N > 0 ? N : 1][3];
+  vfloat wdx, wdy;                                // gradient of 1/w, per pixel
+  vfloat vdx[K > 0 ? K : 1], vdy[K > 0 ? K : 1];  // gradients of varying/w
+  vfloat area;
 };
 
-template <int N>
-[[gnu::always_inline]] inline LanePlanes<N> broadcast_planes(const TriSetup<N>& t) {
-  LanePlanes<N> p;
-  p.x0 = vfloat(t.x0), p.y0 = vfloat(t.y0);
-  p.w[0] = vfloat(t.w.q0), p.w[1] = vfloat(t.w.qx), p.w[2] = vfloat(t.w.qy);
+template <int N, int K>
+[[gnu::always_inline]] inline LaneAttrs<N, K> broadcast_attrs(const TriSetup<N>& t) {
+  LaneAttrs<N, K> p;
+  for (int k = 0; k < 3; ++k) p.inv_w[k] = vfloat(t.inv_w[k]);
   for (int i = 0; i < N; ++i)
-    p.v[i][0] = vfloat(t.v[i].q0), p.v[i][1] = vfloat(t.v[i].qx), p.v[i][2] = vfloat(t.v[i].qy);
+    for (int k = 0; k < 3; ++k) p.v[i][k] = vfloat(t.var[i][k]);
+  p.wdx = vfloat(t.w.qx), p.wdy = vfloat(t.w.qy);
+  for (int i = 0; i < K; ++i) p.vdx[i] = vfloat(t.v[i].qx), p.vdy[i] = vfloat(t.v[i].qy);
+  p.area = vfloat(t.area);
   return p;
 }
 
-/// Interpolates and shades the lanes in `cover` at (fx, fy), each lane's pixel
-/// position relative to its triangle's plane origin; returns their colours.
+/// The edge functions of the lanes at tile-relative pixels (x, y), each lane's from
+/// its triangle's TileEdges (t, a, b per edge), rounded to float: the barycentric
+/// weights times the area.
+[[gnu::always_inline]] inline void edge_values(const LaneDoubles (&t)[3], const LaneDoubles (&a)[3],
+                                               const LaneDoubles (&b)[3], const vfloat& px, const vfloat& py,
+                                               vfloat (&e)[3]) {
+  const LaneDoubles x = LaneDoubles::from(px), y = LaneDoubles::from(py);
+  for (int k = 0; k < 3; ++k) e[k] = fma(a[k], x, fma(b[k], y, t[k])).to_float();
+}
+[[gnu::always_inline]] inline void edge_values(const TileEdges& te, const vfloat& px, const vfloat& py,
+                                               vfloat (&e)[3]) {
+  LaneDoubles t[3], a[3], b[3];
+  for (int k = 0; k < 3; ++k)
+    t[k] = LaneDoubles::broadcast(te.t[k]), a[k] = LaneDoubles::broadcast(te.a[k]),
+    b[k] = LaneDoubles::broadcast(te.b[k]);
+  edge_values(t, a, b, px, py, e);
+}
+
+/// Interpolates and shades the lanes in `cover` whose edge functions are e (see
+/// edge_values); returns their colours.
 template <class P, int N, bool kRef>
-[[gnu::always_inline]] inline auto shade_at(const P& prog, const LanePlanes<N>& pl, const TileContext& tc,
-                                            const vfloat& x, const vfloat& y, vmask cover) {
+[[gnu::always_inline]] inline auto shade_at(const P& prog, const LaneAttrs<N, P::kDerivatives>& pl,
+                                            const TileContext& tc, const vfloat (&e)[3], vmask cover) {
   constexpr int K = P::kDerivatives;
-  // Perspective-correct varyings and their exact screen derivatives:
-  // v = P / Q with P, Q affine, so dv/dx = (P_x - v Q_x) / Q.
-  const vfloat qxy = xsimd::fma(pl.w[2], y, xsimd::fma(pl.w[1], x, pl.w[0]));
-  // 1/w is positive in the clip volume, but a plane from 1/w = 1e6 (w = kMinW) to ~0
-  // can round to 0 or below (0 * inf = NaN): such a lane has no digit of 1/w left and
-  // is shaded at the plane origin, vertex 0, whose values are exact (fuzzer finding).
-  // (a branch, not three selects per packet: it is almost never taken, and the
-  // selects cost toon and env 2-3 % of their frame time)
-  const vmask lost = !(qxy >= vfloat(0x1p-126f));
-  vfloat fx = x, fy = y, q = qxy;
+  // Perspective barycentrics l_k = p_k / (p_0 + p_1 + p_2), p_k = E_k / w_k.
+  const vfloat p0 = e[0] * pl.inv_w[0], p1 = e[1] * pl.inv_w[1], p2 = e[2] * pl.inv_w[2];
+  const vfloat qsum = (p0 + p1) + p2;
+  const vfloat r = vfloat(1.f) / qsum;
+  vfloat l0 = p0 * r, l1 = p1 * r, l2 = p2 * r;
+  vfloat wv = pl.area * r;  // w = 1 / q = area / (p_0 + p_1 + p_2)
+  // A covered lane has qsum > 0 (one E_k >= area / 3) unless every 1/w_k is below
+  // about 2^-126; such a lane, or a helper lane outside the triangle where the sum
+  // is <= 0, takes vertex 0's values (0 * inf = NaN otherwise: a fuzzer finding).
+  // (a branch, not selects per packet: it is rarely taken)
+  const vmask lost = !(qsum >= vfloat(0x1p-126f));
   if (xsimd::any(lost)) [[unlikely]] {
-    fx = xsimd::select(lost, vfloat(0.f), x), fy = xsimd::select(lost, vfloat(0.f), y);
-    q = xsimd::select(lost, pl.w[0], qxy);
+    l0 = xsimd::select(lost, vfloat(1.f), l0);
+    l1 = xsimd::select(lost, vfloat(0.f), l1), l2 = xsimd::select(lost, vfloat(0.f), l2);
+    wv = xsimd::select(lost, vfloat(1.f) / pl.inv_w[0], wv);
   }
-  const vfloat wv = vfloat(1.f) / q;
   vfloat v[N > 0 ? N : 1];
   vfloat dvdx[K > 0 ? K : 1], dvdy[K > 0 ? K : 1];
-  for (int i = 0; i < N; ++i) v[i] = xsimd::fma(pl.v[i][2], fy, xsimd::fma(pl.v[i][1], fx, pl.v[i][0])) * wv;
+  for (int i = 0; i < N; ++i) v[i] = xsimd::fma(l2, pl.v[i][2], xsimd::fma(l1, pl.v[i][1], l0 * pl.v[i][0]));
   const vfloat dscale = wv * vfloat(tc.derivative_scale);
   for (int i = 0; i < K; ++i) {
-    dvdx[i] = xsimd::fnma(v[i], pl.w[1], pl.v[i][1]) * dscale;
-    dvdy[i] = xsimd::fnma(v[i], pl.w[2], pl.v[i][2]) * dscale;
+    dvdx[i] = xsimd::fnma(v[i], pl.wdx, pl.vdx[i]) * dscale;
+    dvdy[i] = xsimd::fnma(v[i], pl.wdy, pl.vdy[i]) * dscale;
   }
   auto c = call_fragment(prog, v, dvdx, dvdy, cover);
   if constexpr (kRef) shade_lanes_double<P, N, K>(prog, v, dvdx, dvdy, cover, c);
   return c;
 }
 
+/// The edge functions of the lanes of the packet at tile-relative (px, py).
+[[gnu::always_inline]] inline void packet_edge_values(const TileEdges& te, int px, int py, vfloat (&e)[3]) {
+  edge_values(te, vfloat(float(px)) + lane_dx(), vfloat(float(py)) + lane_dy(), e);
+}
+
 /// Interpolates, shades and writes the colour of the lanes in `cover` of the 4x2
 /// packet at tile-relative (px, py).
+/// e: the lanes' edge functions (edge_values).
 template <class P, int N, bool kFloat, bool kRef>
-[[gnu::always_inline]] inline void shade_lanes(const P& prog, const LanePlanes<N>& pl, const TileContext& tc, int px,
-                                               int py, vmask cover) {
+[[gnu::always_inline]] inline void shade_lanes(const P& prog, const LaneAttrs<N, P::kDerivatives>& pl,
+                                               const TileContext& tc, const vfloat (&e)[3], int px, int py,
+                                               vmask cover) {
   TileBuffers& tb = *tc.tb;
   const int idx = tile_index(px, py);
-  const vfloat fx = vfloat(float(tc.x0 + px) + tc.cx()) + lane_dx() - pl.x0;
-  const vfloat fy = vfloat(float(tc.y0 + py) + tc.cy()) + lane_dy() - pl.y0;
-  auto c = shade_at<P, N, kRef>(prog, pl, tc, fx, fy, cover);
+  auto c = shade_at<P, N, kRef>(prog, pl, tc, e, cover);
 
   // Write under the mask.
   const vimask icover = xsimd::bool_cast(cover);

@@ -9,9 +9,16 @@
 // exactly the integer test  e(i, j) = A i + B j + c >= 0,  c = floor((E(0,0) + bias) / 256).
 // e steps by A per pixel in x and by B in y.
 //
-// Interpolation: z (window depth), 1/w and every varying divided by w are affine in
-// window space; each is stored as a plane  q(x, y) = q0 + qx (x - x0) + qy (y - y0)
-// around vertex 0 (x0, y0), computed from the snapped positions.
+// Interpolation: z (window depth) is stored as a plane  z(x, y) = z0 + zx (x - x0) +
+// zy (y - y0)  around vertex 0 (x0, y0), computed from the snapped positions. 1/w
+// and the varyings are interpolated from the exact edge functions instead
+// (packet.h): E_k at a sample, divided by the doubled area, is the barycentric
+// weight of the vertex opposite edge k, so the set-up triangle keeps, per edge k,
+// E_k at the centre of pixel (0, 0) (exact, without the fill rule's bias) and that
+// vertex's 1/w and varyings. A plane evaluated far from its origin loses the digits
+// a sliver's steep gradient needs (issue 17: the interpolated 1/w of long slivers
+// went to 0 and below); the edge functions are exact integers. The planes of 1/w
+// and of varying/w are kept for their gradients, the derivatives of packet.h.
 #pragma once
 
 #include <cmath>
@@ -43,10 +50,16 @@ struct Plane {
 template <int N>
 struct TriSetup {
   EdgeSetup edge;
-  float x0, y0;            // reference point of the planes (vertex 0, window pixels)
-  Plane z;                 // window depth
-  Plane w;                 // 1 / w
-  Plane v[N > 0 ? N : 1];  // varying / w
+  float x0, y0;  // reference point of the depth plane (vertex 0, window pixels)
+  Plane z;       // window depth
+  // Vertex k is the one opposite edge k (edge.A[k], edge.B[k]); the edge functions
+  // at a sample are its barycentric weights times `area`.
+  int64_t e_centre[3];          // E_k at the centre of pixel (0, 0), exact, no bias
+  float area;                   // E_0 + E_1 + E_2 (anywhere): the doubled area, in sub-pixels^2
+  float inv_w[3];               // 1 / w of vertex k
+  float var[N > 0 ? N : 1][3];  // varying i of vertex k
+  Plane w;                      // 1 / w: its gradient (the derivatives)
+  Plane v[N > 0 ? N : 1];       // varying / w: their gradients
 };
 
 inline int64_t floor_div(int64_t a, int64_t b) {  // b > 0
@@ -125,7 +138,14 @@ bool setup_triangle(const float* const p[3], int width, int height, CullMode cul
     e.B[k] = B;
     e.e00[k] = e00 + (top_left ? 0 : -1);
     e.c[k] = floor_div(e.e00[k], kSubPixel);
+    // the vertex opposite edge k, its attributes at slot k
+    const int opp = order[(k + 2) % 3];
+    t.e_centre[k] = e00;
+    t.inv_w[k] = wv[opp].inv_w;
+    for (int i = 0; i < N; ++i) t.var[i][k] = p[opp][4 + i];
   }
+  RASTER_ASSERT(t.e_centre[0] + t.e_centre[1] + t.e_centre[2] == std::abs(area));
+  t.area = float(std::abs(area));
 
   // Interpolation planes from the snapped positions (vertex order as given: the
   // planes do not depend on the winding).

@@ -1,7 +1,9 @@
 // simd.h: the packet types of the pipeline (one xsimd architecture, set by CMake).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <xsimd/xsimd.hpp>
 
 #if defined(__AVX2__)
@@ -35,5 +37,103 @@ inline vfloat gather(const float* p, const vint& i) {
 #endif
   return vfloat::gather(p, i);
 }
+
+/// kLanes doubles, one per lane of a packet: the exact integer edge functions of
+/// the interpolation (packet.h), which need more than float's 24 bits. Only what
+/// that needs: exact products and sums of integers below 2^53, and the rounding to
+/// float (to nearest, so every instruction set gives the same floats).
+struct LaneDoubles {
+#if defined(__AVX2__)
+  __m256d lo, hi;  // lanes 0-3, 4-7
+#else
+  double d[kLanes];
+#endif
+
+  static LaneDoubles broadcast(double x) {
+    LaneDoubles r;
+#if defined(__AVX2__)
+    r.lo = r.hi = _mm256_set1_pd(x);
+#else
+    for (double& v : r.d) v = x;
+#endif
+    return r;
+  }
+  /// The lanes of f, exactly.
+  static LaneDoubles from(const vfloat& f) {
+    LaneDoubles r;
+#if defined(__AVX2__)
+    if constexpr (kLanes == 8) {
+      r.lo = _mm256_cvtps_pd(_mm256_castps256_ps128(f));
+      r.hi = _mm256_cvtps_pd(_mm256_extractf128_ps(f, 1));
+      return r;
+    }
+#endif
+    alignas(64) float a[kLanes];
+    f.store_aligned(a);
+    r.set(a);
+    return r;
+  }
+  /// Lane l: the double stored (memcpy) at p + off[l] floats.
+  static LaneDoubles gather(const float* p, const vint& off) {
+    LaneDoubles r;
+#if defined(__AVX2__)
+    if constexpr (kLanes == 8) {
+      const double* b = reinterpret_cast<const double*>(p);  // gathers read 8 bytes at b + 4 off, any alignment
+      r.lo = _mm256_i32gather_pd(b, _mm256_castsi256_si128(off), 4);
+      r.hi = _mm256_i32gather_pd(b, _mm256_extracti128_si256(off, 1), 4);
+      return r;
+    }
+#endif
+    alignas(64) int32_t o[kLanes];
+    off.store_aligned(o);
+    double a[kLanes];
+    for (int l = 0; l < kLanes; ++l) std::memcpy(&a[l], p + o[l], sizeof(double));
+    r.set(a);
+    return r;
+  }
+  /// a * b + c per lane, rounded once (exact where the result is an integer below 2^53).
+  friend LaneDoubles fma(const LaneDoubles& a, const LaneDoubles& b, const LaneDoubles& c) {
+    LaneDoubles r;
+#if defined(__AVX2__)
+    r.lo = _mm256_fmadd_pd(a.lo, b.lo, c.lo);
+    r.hi = _mm256_fmadd_pd(a.hi, b.hi, c.hi);
+#else
+    for (int l = 0; l < kLanes; ++l) r.d[l] = std::fma(a.d[l], b.d[l], c.d[l]);
+#endif
+    return r;
+  }
+  /// Each lane rounded to the nearest float.
+  vfloat to_float() const {
+#if defined(__AVX2__)
+    if constexpr (kLanes == 8) return _mm256_set_m128(_mm256_cvtpd_ps(hi), _mm256_cvtpd_ps(lo));
+#endif
+    alignas(64) float a[kLanes];
+    double v[kLanes];
+    get(v);
+    for (int l = 0; l < kLanes; ++l) a[l] = float(v[l]);
+    return vfloat::load_aligned(a);
+  }
+
+ private:
+  void set(const double* v) {
+#if defined(__AVX2__)
+    lo = _mm256_loadu_pd(v), hi = _mm256_loadu_pd(v + 4);
+#else
+    for (int l = 0; l < kLanes; ++l) d[l] = v[l];
+#endif
+  }
+  void set(const float* v) {
+    double a[kLanes];
+    for (int l = 0; l < kLanes; ++l) a[l] = v[l];
+    set(a);
+  }
+  void get(double* v) const {
+#if defined(__AVX2__)
+    _mm256_storeu_pd(v, lo), _mm256_storeu_pd(v + 4, hi);
+#else
+    for (int l = 0; l < kLanes; ++l) v[l] = d[l];
+#endif
+  }
+};
 
 }  // namespace raster
