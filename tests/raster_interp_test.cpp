@@ -10,7 +10,7 @@
 //   l_k = (S_k / w_k) / sum_j (S_j / w_j),   S_k the doubled area opposite vertex k,
 // and v* = sum_k l_k v_k; the interpolated w is sum_k l_k w_k = 1 / q*, q* the
 // exact interpolated 1/w. The bound asserted (packet.h, docs/accuracy.md):
-//   |w - w*| <= 2^-20 w*,   |v - v*| <= 2^-20 sum_k l_k |v_k|.
+//   |v - v*| <= 2^-18 sum_k l_k |v_k|,  so |w - w*| <= 2^-18 w*, and w > 0.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -34,7 +34,7 @@ using raster::Renderer;
 using raster::RenderTarget;
 using Vertex = testing_support::ClipColour::Vertex;
 
-constexpr double kBound = 0x1p-20;  // the stated relative bound (16 float ulps of 1)
+constexpr double kBound = 0x1p-18;  // the stated bound (64 float ulps of 1)
 
 struct FloatImage {
   int W, H;
@@ -114,7 +114,8 @@ struct Errors {
 /// there are skipped: which one was drawn last is not this test's business).
 void check(const FloatImage& img, const std::vector<Vertex>& v, const std::vector<uint32_t>& idx, Errors& e) {
   std::vector<Snapped> tris;
-  for (size_t i = 0; i + 2 < idx.size(); i += 3) tris.push_back(snap(&v[idx[i]], &v[idx[i + 1]], &v[idx[i + 2]], img.W, img.H));
+  for (size_t i = 0; i + 2 < idx.size(); i += 3)
+    tris.push_back(snap(&v[idx[i]], &v[idx[i + 1]], &v[idx[i + 2]], img.W, img.H));
   for (int y = 0; y < img.H; ++y)
     for (int x = 0; x < img.W; ++x) {
       const float* c = img.at(x, y);
@@ -126,7 +127,8 @@ void check(const FloatImage& img, const std::vector<Vertex>& v, const std::vecto
         const Vertex* const* t = tri.v;
         double l[3];
         if (!exact_barycentrics(tri, x, y, l)) continue;
-        const double vals[3][3] = {{t[0]->r, t[1]->r, t[2]->r}, {t[0]->g, t[1]->g, t[2]->g}, {t[0]->b, t[1]->b, t[2]->b}};
+        const double vals[3][3] = {
+            {t[0]->r, t[1]->r, t[2]->r}, {t[0]->g, t[1]->g, t[2]->g}, {t[0]->b, t[1]->b, t[2]->b}};
         double wv[3], sc[3];
         for (int ch = 0; ch < 3; ++ch) {
           wv[ch] = l[0] * vals[ch][0] + l[1] * vals[ch][1] + l[2] * vals[ch][2];
@@ -158,11 +160,15 @@ void check(const FloatImage& img, const std::vector<Vertex>& v, const std::vecto
 }
 
 void expect_within_bound(const Errors& e, int64_t min_checked) {
+  // (in the XML report: the margin the code keeps)
+  testing::Test::RecordProperty("pixels_checked", testing::PrintToString(e.checked));
+  testing::Test::RecordProperty("worst_w_error_over_bound", testing::PrintToString(e.worst_w));
+  testing::Test::RecordProperty("worst_varying_error_over_bound", testing::PrintToString(e.worst_v));
   EXPECT_GE(e.checked, min_checked);
   EXPECT_EQ(e.non_positive, 0) << "interpolated w <= 0 (of " << e.checked << ")";
-  EXPECT_EQ(e.over, 0) << "pixels beyond the bound, of " << e.checked << " (w more than 10 % off: "
-                       << e.off_10_percent << "); worst w error " << e.worst_w << " x bound, worst varying error "
-                       << e.worst_v << " x bound (" << e.where << ")";
+  EXPECT_EQ(e.over, 0) << "pixels beyond the bound, of " << e.checked << " (w more than 10 % off: " << e.off_10_percent
+                       << "); worst w error " << e.worst_w << " x bound, worst varying error " << e.worst_v
+                       << " x bound (" << e.where << ")";
 }
 
 double log_uniform(std::mt19937& rng, double lo, double hi) {

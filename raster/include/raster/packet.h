@@ -5,17 +5,20 @@
 // sample, E_k (an integer below 2^50, evaluated exactly in double and rounded to
 // float) is the weight of vertex k times the doubled area, so with p_k = E_k / w_k
 // the interpolated 1/w is q = (p_0 + p_1 + p_2) / area and varying i is
-//   v_i = l_0 v_i0 + l_1 v_i1 + l_2 v_i2,   l_k = p_k / (p_0 + p_1 + p_2),
-// the perspective barycentrics. A covered sample has every E_k >= 0, so q is a sum
-// of positive terms and the l_k are positive: nothing cancels, however thin and long
-// the triangle and wherever the sample. Counting the roundings (E_k and 1/w_k once
-// each, the product, two additions, the reciprocal, l_k, then three for v_i), with
-// u = 2^-24 and w*, v* the exact values for the snapped vertices:
-//   |w - w*| <= 2^-20 w*   (w = 1/q; the same for q),
-//   |v_i - v_i*| <= 2^-20 (l_0 |v_i0| + l_1 |v_i1| + l_2 |v_i2|)   (2^-20 = 16 u;
-//   13 u to first order), for vertex 1/w_k normal floats (w_k < 2^126); tested on
-//   slivers and fans with w in 0.1..1000 (tests/raster_interp_test.cpp). The planes
-//   this replaced, evaluated 8000 px from their origin, gave q <= 0.
+//   v_i = sum_k l_k v_ik = v_im + sum_k l_k (v_ik - v_im),   l_k = p_k / (p_0 + p_1 + p_2),
+// the perspective barycentrics, anchored at the lane's largest l_m (exact for a
+// constant varying and at the vertices). A covered sample has every E_k >= 0, so q
+// is a sum of positive terms and the l_k are positive: nothing cancels, however thin
+// and long the triangle and wherever the sample. Counting the roundings (E_k and
+// 1/w_k once each, the product, two additions and the reciprocal: q within 6 u, the
+// l_k within 10 u; then a difference and three fmas per varying, with l_m >= 1/3),
+// u = 2^-24, l_k and v* the exact values for the snapped vertices:
+//   |q - q*| <= 2^-20 q*, q > 0,
+//   |v_i - v_i*| <= 2^-18 (l_0 |v_i0| + l_1 |v_i1| + l_2 |v_i2|)   (37 u to first
+//   order; relative for a varying of one sign, such as w itself = 1/q*),
+// for vertex w_k < 2^126 (1/w_k a normal float); tested on slivers and fans with w in
+// 0.1..1000 (tests/raster_interp_test.cpp). The planes this replaced, evaluated
+// thousands of pixels from their origin, gave q <= 0 on long slivers.
 // The screen derivatives are exact, dv/dx = (P_x - v Q_x) / Q with P = v/w and Q =
 // 1/w (their planes' gradients, setup.h), scaled by the frame's derivative scale
 // (1/n at n x n samples) so texture filters match the sample spacing. A packet is
@@ -121,7 +124,15 @@ template <class P, int N, bool kRef>
   }
   vfloat v[N > 0 ? N : 1];
   vfloat dvdx[K > 0 ? K : 1], dvdy[K > 0 ? K : 1];
-  for (int i = 0; i < N; ++i) v[i] = xsimd::fma(l2, pl.v[i][2], xsimd::fma(l1, pl.v[i][1], l0 * pl.v[i][0]));
+  // Anchored at the lane's heaviest vertex m (l_m >= 1/3): v = v_m + sum_k l_k (v_k -
+  // v_m) is exact where a varying is constant and at the vertices, and its error
+  // stays a small multiple of sum_k l_k |v_k| (|v_m| is at most 3 times it).
+  const vmask m1 = (l1 > l0) && (l1 >= l2), m2 = (l2 > l0) && (l2 > l1);
+  for (int i = 0; i < N; ++i) {
+    const vfloat* vk = pl.v[i];
+    const vfloat vm = xsimd::select(m2, vk[2], xsimd::select(m1, vk[1], vk[0]));
+    v[i] = xsimd::fma(l2, vk[2] - vm, xsimd::fma(l1, vk[1] - vm, xsimd::fma(l0, vk[0] - vm, vm)));
+  }
   const vfloat dscale = wv * vfloat(tc.derivative_scale);
   for (int i = 0; i < K; ++i) {
     dvdx[i] = xsimd::fnma(v[i], pl.wdx, pl.vdx[i]) * dscale;

@@ -79,8 +79,10 @@ struct LaneDoubles {
 #if defined(__AVX2__)
     if constexpr (kLanes == 8) {
       const double* b = reinterpret_cast<const double*>(p);  // gathers read 8 bytes at b + 4 off, any alignment
-      r.lo = _mm256_i32gather_pd(b, _mm256_castsi256_si128(off), 4);
-      r.hi = _mm256_i32gather_pd(b, _mm256_extracti128_si256(off, 1), 4);
+      // (the masked form: GCC 12 warns that the unmasked one's undefined source is uninitialized)
+      const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+      r.lo = _mm256_mask_i32gather_pd(_mm256_setzero_pd(), b, _mm256_castsi256_si128(off), all, 4);
+      r.hi = _mm256_mask_i32gather_pd(_mm256_setzero_pd(), b, _mm256_extracti128_si256(off, 1), all, 4);
       return r;
     }
 #endif
