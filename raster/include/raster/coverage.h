@@ -46,7 +46,7 @@ inline vmask refine_mask(const TileContext& tc, int px, int py) {
 /// it as the visible triangle `id` of its pixels (deferred).
 /// kRefine: TileContext::refine is set (adaptive supersampling), a variant of its own
 /// so that the blocks of a frame without it test nothing.
-template <class P, int N, bool kTest, bool kWrite, bool kFloat, bool kRef, bool kDeferred, bool kRefine>
+template <class P, int N, bool kTest, bool kWrite, bool kFloat, bool kRef, bool kDeferred, bool kRefine, bool kExact>
 void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc, int32_t id) {
   RASTER_ASSERT(kRefine == (tc.refine != nullptr));
   RASTER_ASSERT(tc.sample_x >= -kSubPixel / 2 && tc.sample_x < kSubPixel / 2 && tc.sample_y >= -kSubPixel / 2 &&
@@ -56,11 +56,12 @@ void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc,
   const TileRegion region = tile_region(e, tc);
   if (!region.drawn(tc)) return;
   const int rx0 = region.x0, rx1 = region.x1, ry0 = region.y0, ry1 = region.y1;
-  // forward shading: the triangle's attributes and edge functions in this tile
-  // (deferred shading keeps them in the tile's attribute buffer)
+  // forward shading on the exact path: the triangle's attributes and edge functions
+  // in this tile (deferred shading keeps them in the tile's attribute buffer)
+  constexpr bool kTileEdges = kExact && !kDeferred;
   [[maybe_unused]] const detail::LaneAttrs<N, P::kDerivatives> attrs =
-      kDeferred ? detail::LaneAttrs<N, P::kDerivatives>{} : detail::broadcast_attrs<N, P::kDerivatives>(t);
-  [[maybe_unused]] const detail::TileEdges te = kDeferred ? detail::TileEdges{} : detail::tile_edges(t, tc);
+      kTileEdges ? detail::broadcast_attrs<N, P::kDerivatives>(t) : detail::LaneAttrs<N, P::kDerivatives>{};
+  [[maybe_unused]] const detail::TileEdges te = kTileEdges ? detail::tile_edges(t, tc) : detail::TileEdges{};
   auto emit = [&](int px, int py, vmask cover) {
     RASTER_ASSERT((px & 3) == 0 && (py & 1) == 0);  // packets start on 4x2 boundaries
     if constexpr (kRefine) {
@@ -70,7 +71,7 @@ void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc,
     if constexpr (kDeferred) {
       detail::visibility_packet<N, kTest, kWrite>(t, tc, px, py, cover, id);
     } else {
-      detail::shade_packet<P, N, kTest, kWrite, kFloat, kRef>(prog, t, attrs, te, tc, px, py, cover);
+      detail::shade_packet<P, N, kTest, kWrite, kFloat, kRef, kExact>(prog, t, attrs, te, tc, px, py, cover);
     }
   };
 

@@ -29,34 +29,61 @@ struct DrawRecord;
 }  // namespace detail
 
 /// Per-tile state of deferred shading: the attributes of the tile's triangles, in
-/// the order they were rasterized, and the draws waiting to be shaded.
+/// the order they were rasterized, and the draws waiting to be shaded. Each
+/// interpolation path (TriSetup::exact, setup.h) has its own attribute buffer and its
+/// own range of ids (the exact path's from kExactIds up), so that the plane path
+/// keeps its small record and each shading pass is one compile-time variant.
 struct DeferredTile {
+  static constexpr int32_t kExactIds = int32_t(1) << 30;
   struct Pending {
     const detail::DrawRecord* draw;  // the draw whose triangles these are
-    int32_t first, end;              // its triangle ids in this tile
-    size_t attr_base;                // index of its first attribute in attrs
+    int32_t first, end;              // its plane-path triangle ids in this tile
+    size_t attr_base;                // index of their first attribute in attrs
+    int32_t first_exact, end_exact;  // its exact-path triangle ids
+    size_t exact_base;               // index of their first attribute in exact_attrs
   };
-  std::vector<float> attrs;
+  std::vector<float> attrs, exact_attrs;
   std::vector<Pending> pending;
-  int32_t next_id = 0;
+  int32_t next_id = 0, next_exact_id = kExactIds;
   void reset() {
     attrs.clear();
+    exact_attrs.clear();
     pending.clear();
     next_id = 0;
+    next_exact_id = kExactIds;
   }
 };
 
 namespace detail {
 
-/// Floats per triangle in the deferred attribute buffer: the tile's exact edge
-/// functions (TileEdges: t as three doubles, a and b as floats, exact), 1/w and the
-/// N varyings of the vertices, the gradients of 1/w and of the K varying/w with
-/// derivatives, and the area.
-template <int N, int K>
-inline constexpr int kAttrStride = 12 + 3 + 3 * N + 2 + 2 * K + 1;
+/// Floats per triangle in the deferred attribute buffer. The plane path
+/// (TriSetup::exact false): x0, y0, the 1/w plane and the N varying planes. The exact
+/// path: the tile's exact edge functions (TileEdges: t as three doubles, a and b as
+/// floats, exact), 1/w and the N varyings of the vertices, the gradients of 1/w and
+/// of the K varying/w with derivatives, and the area.
+template <int N, int K, bool kExact>
+inline constexpr int kAttrStride = kExact ? 12 + 3 + 3 * N + 2 + 2 * K + 1 : 5 + 3 * N;
+
+template <int N>
+inline void store_planes(const TriSetup<N>& t, float* a) {
+  a[0] = t.x0, a[1] = t.y0, a[2] = t.w.q0, a[3] = t.w.qx, a[4] = t.w.qy;
+  for (int i = 0; i < N; ++i) a[5 + 3 * i] = t.v[i].q0, a[6 + 3 * i] = t.v[i].qx, a[7 + 3 * i] = t.v[i].qy;
+}
+
+/// The planes of each lane's triangle from the deferred attribute buffer, lane l's
+/// at attrs + off[l] (store_planes' layout).
+template <int N>
+[[gnu::always_inline]] inline LanePlanes<N> gather_planes(const float* attrs, const vint& off) {
+  LanePlanes<N> p;
+  p.x0 = gather(attrs, off), p.y0 = gather(attrs + 1, off);
+  for (int k = 0; k < 3; ++k) p.w[k] = gather(attrs + 2 + k, off);
+  for (int i = 0; i < N; ++i)
+    for (int k = 0; k < 3; ++k) p.v[i][k] = gather(attrs + 5 + 3 * i + k, off);
+  return p;
+}
 
 template <int N, int K>
-inline void store_attrs(const TriSetup<N>& t, const TileContext& tc, float* a) {
+inline void store_exact_attrs(const TriSetup<N>& t, const TileContext& tc, float* a) {
   const TileEdges te = tile_edges(t, tc);
   std::memcpy(a, te.t, sizeof(te.t));
   for (int k = 0; k < 3; ++k) a[6 + k] = float(te.a[k]), a[9 + k] = float(te.b[k]);  // 256 A: exact
@@ -118,33 +145,48 @@ inline void visibility_packet(const TriSetup<N>& t, const TileContext& tc, int p
 }
 
 /// Deferred shading, shading pass: shades every pixel of the tile whose visible
-/// triangle id lies in [first, end), the ids of one draw, whose attributes are at
-/// attrs[(id - first) * kAttrStride<N, K>]. Packets mixing triangles gather each
-/// lane's attributes; the arithmetic per lane is that of forward shading (the edge
-/// functions are exact integers either way), so the image is the same byte for byte.
-template <class P, int N, bool kFloat, bool kRef, bool kRefine>
+/// triangle id lies in [first, end), the ids of one draw's triangles of one
+/// interpolation path (kExact, setup.h), whose attributes are at
+/// attrs[(id - first) * kAttrStride<N, K, kExact>]. Packets mixing triangles gather
+/// each lane's attributes; the arithmetic per lane is that of forward shading, so
+/// the image is the same byte for byte.
+template <class P, int N, bool kFloat, bool kRef, bool kRefine, bool kExact>
 void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, int32_t first, int32_t end) {
   RASTER_ASSERT(first <= end && kRefine == (tc.refine != nullptr));
   constexpr int K = P::kDerivatives;
-  constexpr int S = kAttrStride<N, K>;
+  constexpr int S = kAttrStride<N, K, kExact>;
   const auto packet = [&](int px, int py) {
     const vint id = vint::load_aligned(tc.tb->vis + tile_index(px, py));
     const vimask mine = (id >= vint(first)) && (id < vint(end));
     if (xsimd::none(mine)) return;
     const vint local = xsimd::select(mine, id - vint(first), vint(0));
     const int32_t l0 = local.get(0);
-    LaneAttrs<N, K> pl;
-    vfloat e[3];
-    if (xsimd::all(local == vint(l0))) {
-      TileEdges te;
-      load_attrs<N, K>(attrs + size_t(l0) * S, pl, te);
-      packet_edge_values(te, px, py, e);
+    if constexpr (kExact) {
+      LaneAttrs<N, K> pl;
+      vfloat e[3];
+      if (xsimd::all(local == vint(l0))) {
+        TileEdges te;
+        load_attrs<N, K>(attrs + size_t(l0) * S, pl, te);
+        packet_edge_values(te, px, py, e);
+      } else {
+        LaneDoubles t[3], a[3], b[3];
+        gather_attrs<N, K>(attrs, local * vint(S), pl, t, a, b);
+        edge_values(t, a, b, vfloat(float(px)) + lane_dx(), vfloat(float(py)) + lane_dy(), e);
+      }
+      shade_lanes<P, N, kFloat, kRef>(prog, pl, tc, e, px, py, xsimd::bool_cast(mine));
     } else {
-      LaneDoubles t[3], a[3], b[3];
-      gather_attrs<N, K>(attrs, local * vint(S), pl, t, a, b);
-      edge_values(t, a, b, vfloat(float(px)) + lane_dx(), vfloat(float(py)) + lane_dy(), e);
+      LanePlanes<N> pl;
+      if (xsimd::all(local == vint(l0))) {
+        const float* a = attrs + size_t(l0) * S;
+        pl.x0 = vfloat(a[0]), pl.y0 = vfloat(a[1]);
+        for (int k = 0; k < 3; ++k) pl.w[k] = vfloat(a[2 + k]);
+        for (int i = 0; i < N; ++i)
+          for (int k = 0; k < 3; ++k) pl.v[i][k] = vfloat(a[5 + 3 * i + k]);
+      } else {
+        pl = gather_planes<N>(attrs, local * vint(S));
+      }
+      shade_lanes<P, N, kFloat, kRef>(prog, pl, tc, px, py, xsimd::bool_cast(mine));
     }
-    shade_lanes<P, N, kFloat, kRef>(prog, pl, tc, e, px, py, xsimd::bool_cast(mine));
   };
   if constexpr (kRefine) {
     // Adaptive: only the refined packets, about half of whose lanes are drawn. This
@@ -152,18 +194,27 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
     // with its own pixel, and shaded with shade_lanes' arithmetic per lane (the
     // same bits), then scattered back.
     alignas(64) int32_t off[kLanes], pix[kLanes];
-    alignas(64) float bx[kLanes], by[kLanes];
+    alignas(64) float bx[kLanes], by[kLanes], dx[kLanes], dy[kLanes];
     int n = 0;
     const auto flush = [&] {
       for (int l = n; l < kLanes; ++l)  // idle lanes repeat the first (masked off)
-        off[l] = off[0], pix[l] = pix[0], bx[l] = bx[0], by[l] = by[0];
-      LaneAttrs<N, K> pl;
-      LaneDoubles t[3], a[3], b[3];
-      gather_attrs<N, K>(attrs, vint::load_aligned(off), pl, t, a, b);
-      vfloat e[3];
-      edge_values(t, a, b, vfloat::load_aligned(bx), vfloat::load_aligned(by), e);
+        off[l] = off[0], pix[l] = pix[0], bx[l] = bx[0], by[l] = by[0], dx[l] = dx[0], dy[l] = dy[0];
       const vmask cover = xsimd::bool_cast(lane_index() < vint(n));
-      auto c = shade_at<P, N, kRef>(prog, pl, tc, e, cover);
+      const auto c = [&] {
+        if constexpr (kExact) {
+          LaneAttrs<N, K> pl;
+          LaneDoubles t[3], a[3], b[3];
+          gather_attrs<N, K>(attrs, vint::load_aligned(off), pl, t, a, b);
+          vfloat e[3];
+          edge_values(t, a, b, vfloat::load_aligned(bx), vfloat::load_aligned(by), e);
+          return shade_at<P, N, kRef>(prog, pl, tc, e, cover);
+        } else {
+          const LanePlanes<N> pl = gather_planes<N>(attrs, vint::load_aligned(off));
+          const vfloat fx = vfloat::load_aligned(bx) + vfloat::load_aligned(dx) - pl.x0;
+          const vfloat fy = vfloat::load_aligned(by) + vfloat::load_aligned(dy) - pl.y0;
+          return shade_at<P, N, kRef>(prog, pl, tc, fx, fy, cover);
+        }
+      }();
       alignas(64) uint32_t c8[kLanes];
       xsimd::bitwise_cast<vuint>(pack_rgba8(c.r, c.g, c.b, c.a)).store_aligned(c8);
       alignas(64) float cf[4][kLanes];
@@ -179,11 +230,17 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
     for (int p = 0; p < tc.refine->npackets; ++p) {
       const int i0 = tc.refine->packets[p];
       const TilePixel o = packet_origin(i0);
+      // the plane path's sample position, window pixels; the exact path's, tile pixels
+      const float px = kExact ? float(o.x) : float(tc.x0 + o.x) + tc.cx();
+      const float py = kExact ? float(o.y) : float(tc.y0 + o.y) + tc.cy();
       const int32_t* vis = tc.tb->vis + i0;
       for (int l = 0; l < kLanes; ++l) {
         if (vis[l] < first || vis[l] >= end) continue;
         off[n] = (vis[l] - first) * S, pix[n] = i0 + l;
-        bx[n] = float(o.x + kLaneX[l]), by[n] = float(o.y + kLaneY[l]);
+        if constexpr (kExact)
+          bx[n] = float(o.x + kLaneX[l]), by[n] = float(o.y + kLaneY[l]), dx[n] = dy[n] = 0.f;
+        else
+          bx[n] = px, by[n] = py, dx[n] = float(kLaneX[l]), dy[n] = float(kLaneY[l]);
         if (++n == kLanes) flush();
       }
     }

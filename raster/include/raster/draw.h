@@ -54,7 +54,11 @@ void dispatch(Fn&& fn, bool first, Flags... rest) {
 template <class P, int N, bool kTest, bool kWrite, bool kFloat, bool kRef, bool kRefine>
 struct TriangleKernel {
   static void run(const P& prog, const TriSetup<N>& t, const TileContext& tc) {
-    raster_triangle<P, N, kTest, kWrite, kFloat, kRef, false, kRefine>(prog, t, tc, 0);
+    // the interpolation path, chosen once per triangle (setup.h)
+    if (t.exact)
+      raster_triangle<P, N, kTest, kWrite, kFloat, kRef, false, kRefine, true>(prog, t, tc, 0);
+    else
+      raster_triangle<P, N, kTest, kWrite, kFloat, kRef, false, kRefine, false>(prog, t, tc, 0);
   }
 };
 template <class P, int N, bool kTest, bool kWrite, bool kFloat, bool kRef, bool kRefine>
@@ -90,24 +94,35 @@ struct DrawOf final : DrawRecord {
       if (deferred) {
         // Visibility pass: ids and attributes into the tile's deferred state.
         DeferredTile& ds = *tc.deferred;
-        const int32_t first = ds.next_id;
-        const size_t base = ds.attrs.size();
+        const int32_t first = ds.next_id, first_exact = ds.next_exact_id;
+        const size_t base = ds.attrs.size(), exact_base = ds.exact_attrs.size();
         auto run = [&](auto test, auto write, auto rf) {
+          constexpr bool kTest = decltype(test)::value, kWrite = decltype(write)::value, kRf = decltype(rf)::value;
+          constexpr int K = P::kDerivatives;
           for (const auto& ch : chunks) {
             const uint32_t b = ch.bins.offsets[tile], e = ch.bins.offsets[tile + 1];
             for (uint32_t i = b; i < e; ++i) {
               const TriSetup<N>& t = ch.prims[ch.bins.items[i]];
               if (!tile_region(t.edge, tc).drawn(tc)) continue;  // before its attributes are stored
-              const size_t at = ds.attrs.size();
-              ds.attrs.resize(at + kAttrStride<N, P::kDerivatives>);
-              store_attrs<N, P::kDerivatives>(t, tc, ds.attrs.data() + at);
-              raster_triangle<P, N, decltype(test)::value, decltype(write)::value, false, false, true,
-                              decltype(rf)::value>(prog, t, tc, ds.next_id++);
+              // the interpolation path, chosen once per triangle (setup.h)
+              if (t.exact) {
+                const size_t at = ds.exact_attrs.size();
+                ds.exact_attrs.resize(at + kAttrStride<N, K, true>);
+                store_exact_attrs<N, K>(t, tc, ds.exact_attrs.data() + at);
+                raster_triangle<P, N, kTest, kWrite, false, false, true, kRf, true>(prog, t, tc, ds.next_exact_id++);
+              } else {
+                const size_t at = ds.attrs.size();
+                ds.attrs.resize(at + kAttrStride<N, K, false>);
+                store_planes<N>(t, ds.attrs.data() + at);
+                raster_triangle<P, N, kTest, kWrite, false, false, true, kRf, false>(prog, t, tc, ds.next_id++);
+              }
             }
           }
         };
         dispatch(run, state.depth.test, state.depth.write, refine);
-        if (ds.next_id > first) ds.pending.push_back({this, first, ds.next_id, base});
+        RASTER_ASSERT(ds.next_id < DeferredTile::kExactIds);
+        if (ds.next_id > first || ds.next_exact_id > first_exact)
+          ds.pending.push_back({this, first, ds.next_id, base, first_exact, ds.next_exact_id, exact_base});
         return;
       }
     }
@@ -126,8 +141,15 @@ struct DrawOf final : DrawRecord {
     if constexpr (kTriangles) {
       const bool ref = reference && HasDoubleInstance<P>;
       auto run = [&](auto flt, auto rf, auto refn) {
-        raster::detail::shade_deferred<P, N, decltype(flt)::value, decltype(rf)::value, decltype(refn)::value>(
-            prog, tc, tc.deferred->attrs.data() + p.attr_base, p.first, p.end);
+        constexpr bool kFlt = decltype(flt)::value, kRf = decltype(rf)::value, kRefn = decltype(refn)::value;
+        const DeferredTile& ds = *tc.deferred;
+        // one pass per interpolation path; each shades only its own triangles' pixels
+        if (p.end > p.first)
+          raster::detail::shade_deferred<P, N, kFlt, kRf, kRefn, false>(prog, tc, ds.attrs.data() + p.attr_base,
+                                                                        p.first, p.end);
+        if (p.end_exact > p.first_exact)
+          raster::detail::shade_deferred<P, N, kFlt, kRf, kRefn, true>(prog, tc, ds.exact_attrs.data() + p.exact_base,
+                                                                       p.first_exact, p.end_exact);
       };
       dispatch(run, float_target || tc.float_colour, ref, tc.refine != nullptr);
     }

@@ -58,9 +58,13 @@ struct TriSetup {
   float area;                   // E_0 + E_1 + E_2 (anywhere): the doubled area, in sub-pixels^2
   float inv_w[3];               // 1 / w of vertex k
   float var[N > 0 ? N : 1][3];  // varying i of vertex k
+  bool exact;                   // interpolation path: exact edge functions, else planes
   Plane w;                      // 1 / w: its gradient (the derivatives)
   Plane v[N > 0 ? N : 1];       // varying / w: their gradients
 };
+
+/// The interpolation bound of the relative error of 1/w (packet.h): 2^-20.
+inline constexpr double kInterpBoundW = 0x1p-20;
 
 inline int64_t floor_div(int64_t a, int64_t b) {  // b > 0
   int64_t q = a / b;
@@ -164,6 +168,41 @@ bool setup_triangle(const float* const p[3], int width, int height, CullMode cul
   t.w = plane(wv[0].inv_w, wv[1].inv_w, wv[2].inv_w);
   for (int i = 0; i < N; ++i)
     t.v[i] = plane(p[0][4 + i] * wv[0].inv_w, p[1][4 + i] * wv[1].inv_w, p[2][4 + i] * wv[2].inv_w);
+
+  // The interpolation path (see the design paragraph): the plane path where its
+  // error bound over the bounding box is within the stated bound, else the exact one.
+  // X, Y: the largest offset of a sample in the box from the plane origin.
+  const double X = std::max(std::abs(double(e.minx) - x0), std::abs(double(e.maxx) + 1 - x0));
+  const double Y = std::max(std::abs(double(e.miny) - y0), std::abs(double(e.maxy) + 1 - y0));
+  const double ia = std::abs(double(inv_area));
+  // error bound of the plane (q0, q1, q2) as computed by `plane` and evaluated by
+  // packet.h, against the exact plane through the same three values
+  auto plane_error = [&](float q0, float q1, float q2, const Plane& pl) {
+    const double d1 = std::abs(double(q1 - q0)), d2 = std::abs(double(q2 - q0));
+    const double sx = (d1 * std::abs(y20) + d2 * std::abs(y10)) * ia;
+    const double sy = (d2 * std::abs(x10) + d1 * std::abs(x20)) * ia;
+    const double eval = std::abs(double(pl.q0)) + std::abs(double(pl.qx)) * X + std::abs(double(pl.qy)) * Y;
+    return 0x1p-24 * (3 * eval + 8 * (sx * X + sy * Y));
+  };
+  const double q_min = std::min({double(wv[0].inv_w), double(wv[1].inv_w), double(wv[2].inv_w)});
+  // the plane path's offsets are exact in float (see the design paragraph) below 2^15 pixels
+  constexpr int32_t kExactFloat = int32_t(1) << 23;  // 2^15 pixels in sub-pixels
+  bool exact = width > (1 << 15) || height > (1 << 15) || !(q_min >= 0x1p-100);
+  for (const WindowVertex& v : wv) exact = exact || std::abs(v.X) >= kExactFloat || std::abs(v.Y) >= kExactFloat;
+  exact = exact || !(plane_error(wv[0].inv_w, wv[1].inv_w, wv[2].inv_w, t.w) <= kInterpBoundW * q_min);
+  for (int i = 0; i < N && !exact; ++i) {
+    const float pv[3] = {p[0][4 + i] * wv[0].inv_w, p[1][4 + i] * wv[1].inv_w, p[2][4 + i] * wv[2].inv_w};
+    const double v_max =
+        std::max({std::abs(double(p[0][4 + i])), std::abs(double(p[1][4 + i])), std::abs(double(p[2][4 + i]))});
+    const double p_max = std::max({std::abs(double(pv[0])), std::abs(double(pv[1])), std::abs(double(pv[2]))});
+    // + the rounding of the vertex values v_k / w_k
+    const double err = plane_error(pv[0], pv[1], pv[2], t.v[i]) + 0x1p-24 * p_max;
+    // a varying whose plane overflows has no bound to keep, and must not change the
+    // path of the others (their values stay those of the same triangle without it)
+    if (!std::isfinite(err) || !std::isfinite(v_max)) continue;
+    exact = !(err <= kInterpBoundW * 2 * q_min * v_max);
+  }
+  t.exact = exact;
   return true;
 }
 
