@@ -245,3 +245,40 @@ TEST(RasterInterp, FansOfSliversWithPerspectiveWStayWithinTheBound) {
 }
 
 }  // namespace
+
+namespace {
+
+// The interpolation path per triangle (setup.h): a clip-space vertex at window pixel
+// (x, y) with w and one varying.
+std::vector<float> window_vertex(double x, double y, float w, float v, int W, int H) {
+  return {float((2 * x / W - 1) * w), float((1 - 2 * y / H) * w), 0.f, w, v};
+}
+
+bool takes_exact_path(const std::vector<float> (&v)[3], int W, int H) {
+  const float* p[3] = {v[0].data(), v[1].data(), v[2].data()};
+  raster::TriSetup<1> t;
+  EXPECT_TRUE(raster::setup_triangle<1>(p, W, H, CullMode::kNone, t));
+  return t.exact;
+}
+
+}  // namespace
+
+// Ordinary triangles, small and well shaped at w 1..100 as in the scenes, keep the
+// plane path (the bytes of before); a long sliver with perspective w takes the exact one.
+TEST(RasterInterp, OrdinaryTrianglesTakeThePlanePathLongSliversTheExactOne) {
+  const int W = 320, H = 180;
+  int exact = 0, n = 0;
+  for (float w : {1.f, 3.f, 10.f, 40.f, 100.f})
+    for (double x : {20.0, 150.0, 300.0}) {
+      const std::vector<float> v[3] = {window_vertex(x, 40, w, 0.25f, W, H),
+                                       window_vertex(x + 12.3, 44.6, w * 1.02f, 0.5f, W, H),
+                                       window_vertex(x + 3.7, 55.1, w * 1.01f, 1.f, W, H)};
+      exact += takes_exact_path(v, W, H), ++n;
+    }
+  EXPECT_EQ(exact, 0) << "of " << n;
+  // a sliver across the image, 1/w from 1 to 1/100 along it
+  const std::vector<float> s[3] = {window_vertex(1.3, 10.2, 1.f, 0.f, W, H),
+                                   window_vertex(318.6, 12.1, 100.f, 1.f, W, H),
+                                   window_vertex(318.4, 12.9, 100.f, 1.f, W, H)};
+  EXPECT_TRUE(takes_exact_path(s, W, H));
+}

@@ -19,6 +19,23 @@
 // a sliver's steep gradient needs (issue 17: the interpolated 1/w of long slivers
 // went to 0 and below); the edge functions are exact integers. The planes of 1/w
 // and of varying/w are kept for their gradients, the derivatives of packet.h.
+//
+// Two interpolation paths, chosen once per triangle (TriSetup::exact, a compile-time
+// variant of the rasterizer): the plane path evaluates those planes (q0 + qx dx +
+// qy dy, cheaper; the bytes of before) and is taken where its error is proven within
+// the bound; the exact path above everywhere else. The proof, u = 2^-24: the
+// offsets dx, dy of a sample from vertex 0 are exact in float (multiples of 2^-8
+// below 2^16 pixels: the image and the vertices below 2^15 pixels, else the exact
+// path); a plane's coefficients, from d_k = q_k - q0 and the exact vertex offsets,
+// err by at most 8u Sx in qx (Sx = (|d1 y20| + |d2 y10|) / |area|, likewise Sy:
+// this is the term that grows with a sliver's condition), and its evaluation by 3u
+// (|q0| + |qx| X + |qy| Y), X and Y the largest |dx|, |dy| over the bounding box.
+// The 1/w of a covered sample is at least min_k 1/w_k (convex combination), so the
+// plane path is taken when  u (3 (|q0| + |qx| X + |qy| Y) + 8 (Sx X + Sy Y)) <=
+// 2^-20 min_k 1/w_k  for 1/w, and, for each finite varying, the same bound of its
+// plane of v/w (plus u max_k |v_k / w_k| for rounding the vertex values) is <=
+// 2^-19 min_k 1/w_k max_k |v_k|. Then |q - q*| <= 2^-20 q* and |v - v*| <= 2^-18
+// max_k |v_k|; the exact path keeps the stronger  2^-18 sum_k l_k |v_k|  (packet.h).
 #pragma once
 
 #include <cmath>
