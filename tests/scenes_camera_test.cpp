@@ -122,6 +122,59 @@ TEST(ModelMatrix, IsTranslateRotateScale) {
   expect_mat_near(model_matrix(t, e, s), expected, 1e-5f);
 }
 
+// ---- Angles of the animation ------------------------------------------------------
+
+// reduce_angle against the exact reduction of the double (80-digit decimal arithmetic,
+// rounded to double): equal within an ulp of the result, including 2^20 turns of
+// the double 2 pi, whose remainder is 2^20 (double(2 pi) - 2 pi), 1e-10 small. One
+// double for 2 pi (std::remainder(a, 2 pi)) is off by k * 2.4e-16, 2e-8 at 5e8.
+TEST(Angles, ReduceAngleIsTheExactReductionOfTheDouble) {
+  const struct {
+    double a, reduced;
+  } cases[] = {
+      {0x1.921fb54442d18p+2, -2.4492935982947064e-16},  // double(2 pi)
+      {5e8, -2.8528949418391005},                       // t = 1e9
+      {-5e8, 2.8528949418391005},
+      {5e6, -1.7878208354286753},                   // t = 1e7
+      {0x1.dcd6500022222p+28, -2.844561616453053},  // 0.5 (1e9 + 1/60)
+      {500000000.125, -2.7278949418391005},
+      {0x1.921fb54442d18p+22, -2.56827048412547e-10},  // 2^20 double(2 pi)
+      {710.0, 6.028870672810744e-05},
+  };
+  for (const auto& c : cases) {
+    const double r = reduce_angle(c.a);
+    const double ulp = std::nextafter(std::abs(c.reduced), INFINITY) - std::abs(c.reduced);
+    EXPECT_LE(std::abs(r - c.reduced), ulp) << std::hexfloat << c.a << " -> " << r << ", exact " << c.reduced;
+    EXPECT_LE(std::abs(r), std::numbers::pi * (1 + 1e-15)) << c.a;
+  }
+  EXPECT_EQ(reduce_angle(1.0), 1.0);  // no turn to take away: the angle itself
+  EXPECT_EQ(reduce_angle(-3.0), -3.0);
+  EXPECT_TRUE(std::isnan(reduce_angle(INFINITY)));
+  EXPECT_TRUE(std::isnan(reduce_angle(NAN)));
+  // the frame step at t = 1e9 survives: 1/60 s is 1/120 rad
+  EXPECT_NEAR(reduce_angle(0.5 * (1e9 + 1.0 / 60)) - reduce_angle(0.5 * 1e9), 1.0 / 120, 1e-7);
+}
+
+// Sine and cosine of the reduced angle are those of the angle (the math library
+// reduces exactly too) over times up to 1e9, within 2 ulps of 1.
+TEST(Angles, ReducedAngleKeepsSineAndCosine) {
+  for (double t = 7.0; t <= 1e9; t *= 1.37) {
+    const double a = 0.5 * t, r = reduce_angle(a);
+    EXPECT_NEAR(std::sin(r), std::sin(a), 4.5e-16) << t;
+    EXPECT_NEAR(std::cos(r), std::cos(a), 4.5e-16) << t;
+  }
+}
+
+// animation_angle is the float-rounded angle within a half turn (the images of
+// ordinary times as before) and the reduced double beyond.
+TEST(Angles, AnimationAngleKeepsTheFloatAngleInsideAHalfTurn) {
+  for (double a : {0.0, 0.35, 1.25, -2.0, 3.14159}) EXPECT_EQ(animation_angle(a), double(float(a))) << a;
+  for (double a : {3.5, -4.0, 5e6, 5e8}) EXPECT_EQ(animation_angle(a), reduce_angle(a)) << a;
+  // the double overloads build the same float matrix as the float ones
+  const glm::vec3 e(-0.35f, 0.35f, 0.f);
+  EXPECT_EQ(euler_xyz(e), euler_xyz(glm::dvec3(e)));
+}
+
 TEST(NormalMatrix, KeepsNormalsPerpendicularUnderNonUniformScale) {
   const glm::mat4 m = model_matrix({4, 5, 6}, {0.7f, -0.2f, 1.3f}, {3, 0.5f, 1.5f});
   const glm::mat3 nm = normal_matrix(m);

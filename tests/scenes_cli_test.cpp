@@ -183,6 +183,13 @@ TEST(CliRanges, SequenceErrors) {
   expect_rejected(std::string(kSmall) + " --frame-start -1 --frame-end 2 --out f_#.png", "--frame-start must be >= 0",
                   d);
   expect_rejected(std::string(kSmall) + " --fps 0 --out x.png", "--fps must be a finite number > 0", d);
+  // frame times beyond 1e9 s, by --time or by the last frame (a tiny --fps)
+  expect_rejected(std::string(kSmall) + " --time 2e9 --out x.png", "--time must be at most 1e9 s (the range in", d);
+  expect_rejected(
+      std::string(kSmall) + " --time 1e9 --frames 2 --out f_#.png",
+      "frame 1 of --frames 2 is at t = --time + 1 / --fps = 1000000000.01667 s: frame times must be at most 1e9 s", d);
+  expect_rejected(std::string(kSmall) + " --frame-start 0 --frame-end 1 --fps 1e-300 --out f_#.png",
+                  "= 1e+300 s: frame times must be at most 1e9 s", d);
   fs::remove_all(d);
 }
 

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -320,6 +321,23 @@ TEST(EnvScene, AdaptiveCubeSizeFollowsTheFinestLevelSampled) {
 
 // (also with the cube faces' and the main view's draws recorded concurrently, and 8
 // threads oversubscribing the 2 cores to vary the interleavings)
+// Large times: the orbit angle t / 2 reduced in double. Near t = 1e9 at a time whose
+// angle is 0.5 rad plus 79577471 turns the sphere is where it is at t = 1 (in view):
+// the same image but for a few pixels (the double turns are 6e-8 rad off), and four
+// frames 1/60 s apart are four images.
+TEST(EnvScene, LargeTimesKeepTheOrbit) {
+  const double t_big = 2 * (0.5 + 2 * std::numbers::pi * 79577471.0);
+  ASSERT_GT(t_big, 9.99e8);
+  const auto one = render_env(160, 90, 1.0, 2);
+  std::vector<std::vector<uint32_t>> frames;
+  for (int f = 0; f < 4; ++f) frames.push_back(render_env(160, 90, t_big + f / 60.0, 2).rgba8);
+  int differ = 0;
+  for (size_t i = 0; i < one.rgba8.size(); ++i) differ += one.rgba8[i] != frames[0][i];
+  EXPECT_LE(differ, 20);
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) EXPECT_NE(frames[i], frames[j]) << "frames " << i << ", " << j;
+}
+
 TEST(EnvScene, SameBytesForAnyThreadCount) {
   for (double t : {1.0, 4.0}) {
     const auto a = render_env(333, 201, t, 1);

@@ -10,9 +10,11 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <string>
 
 #include "golden.h"
+#include "scenes/camera.h"
 #include "scenes/output.h"
 #include "scenes/registry.h"
 #include "scenes/scene.h"
@@ -90,6 +92,31 @@ TEST(ToonScene, SameBytesForAnyThreadCount) {
     const auto b = render_scene("toon", 333, 201, 0.7, threads);
     EXPECT_EQ(a.rgba8, b.rgba8) << threads << " threads";
   }
+}
+
+// Large times: four frames 1/60 s apart at t = 1e7 and just below 1e9 are four
+// different images (a float angle would make them one), and t = 1e9 shows the angle
+// of its exact reduction: the same image as t0 = 2 r + 4 pi, r = reduce_angle(5e8),
+// a time whose half is r plus one turn (it goes through reduce_angle too, so the
+// angles agree to an ulp; at most a few pixels may flip on a rounding).
+TEST(ToonScene, LargeTimesKeepFramesDistinctAndExact) {
+  for (double t0 : {1e7, 1e9 - 0.1}) {
+    std::vector<std::vector<uint32_t>> frames;
+    for (int f = 0; f < 4; ++f) frames.push_back(render_scene("toon", 96, 54, t0 + f / 60.0, 2).rgba8);
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j) EXPECT_NE(frames[i], frames[j]) << "t = " << t0 << ": frames " << i << ", " << j;
+  }
+  const double r = scenes::reduce_angle(0.5 * 1e9);
+  const auto big = render_scene("toon", 96, 54, 1e9, 2);
+  const auto small = render_scene("toon", 96, 54, 2 * r + 4 * std::numbers::pi, 2);
+  int differ = 0;
+  for (size_t i = 0; i < big.rgba8.size(); ++i) differ += big.rgba8[i] != small.rgba8[i];
+  EXPECT_LE(differ, 3);
+  // and not the image of another angle: 0.1 s earlier differs in many pixels
+  const auto later = render_scene("toon", 96, 54, 1e9 - 0.1, 2);
+  int moved = 0;
+  for (size_t i = 0; i < big.rgba8.size(); ++i) moved += big.rgba8[i] != later.rgba8[i];
+  EXPECT_GT(moved, 20);
 }
 
 TEST(ToonScene, CliOutputIdenticalForThreads1238) {
@@ -177,6 +204,7 @@ TEST(ToonScene, BadInputIsReportedWithoutOutput) {
   expect_error("--height 100000", "out of range", out);
   expect_error("--time -1", "--time", out);
   expect_error("--time nan", "--time", out);
+  expect_error("--time 1e308", "--time must be at most 1e9 s", out);
   expect_error("--frames 0", "--frames", out);
   expect_error("--bogus-option", "bogus", out);
   expect_error("--width abc", "width", out);

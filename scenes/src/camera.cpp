@@ -4,6 +4,7 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
+#include <limits>
 #include <numbers>
 
 namespace scenes {
@@ -86,11 +87,11 @@ glm::mat4 lookAt(glm::vec3 eye, glm::vec3 target, glm::vec3 up) {
   return v;
 }
 
-glm::mat4 euler_xyz(glm::vec3 angles) {
+glm::mat4 euler_xyz(glm::dvec3 angles) {
   // Matrix4.make_rotation_from_euler, order 'XYZ' (element names as three.js)
-  const double a = std::cos(double(angles.x)), b = std::sin(double(angles.x));
-  const double c = std::cos(double(angles.y)), d = std::sin(double(angles.y));
-  const double e = std::cos(double(angles.z)), f = std::sin(double(angles.z));
+  const double a = std::cos(angles.x), b = std::sin(angles.x);
+  const double c = std::cos(angles.y), d = std::sin(angles.y);
+  const double e = std::cos(angles.z), f = std::sin(angles.z);
   const double ae = a * e, af = a * f, be = b * e, bf = b * f;
   glm::mat4 m(1.0f);
   // m[column][row]
@@ -106,13 +107,39 @@ glm::mat4 euler_xyz(glm::vec3 angles) {
   return m;
 }
 
-glm::mat4 model_matrix(glm::vec3 translation, glm::vec3 euler_angles, glm::vec3 scale) {
-  glm::mat4 m = euler_xyz(euler_angles);
+namespace {
+// T * rotation * S
+glm::mat4 translate_rotate_scale(glm::vec3 translation, glm::mat4 m, glm::vec3 scale) {
   m[0] *= scale.x;
   m[1] *= scale.y;
   m[2] *= scale.z;
   m[3] = glm::vec4(translation, 1.0f);
   return m;
+}
+}  // namespace
+
+glm::mat4 model_matrix(glm::vec3 translation, glm::vec3 euler_angles, glm::vec3 scale) {
+  return translate_rotate_scale(translation, euler_xyz(euler_angles), scale);
+}
+
+glm::mat4 model_matrix(glm::vec3 translation, glm::dvec3 euler_angles) {
+  return translate_rotate_scale(translation, euler_xyz(euler_angles), glm::vec3(1.0f));
+}
+
+double reduce_angle(double a) {
+  if (!std::isfinite(a)) return std::numeric_limits<double>::quiet_NaN();
+  // 2 pi = kTwoPi1 + kTwoPi2 + kTwoPi3 (each the double nearest the rest). a is a
+  // multiple of its ulp (>= 2^-51 beyond pi), k kTwoPi1 one of 2^-50, and their
+  // difference is below 4 in magnitude: a multiple of 2^-51 under 2^53 of them, so
+  // the first fma is exact; the second and third round once each.
+  constexpr double kTwoPi1 = 0x1.921fb54442d18p+2;     // 6.283185307179586
+  constexpr double kTwoPi2 = 0x1.1a62633145c07p-52;    // 2.4492935982947064e-16
+  constexpr double kTwoPi3 = -0x1.f1976b7ed8fbcp-108;  // -5.989539619436679e-33
+  const double k = std::nearbyint(a * (1.0 / kTwoPi1));
+  if (k == 0.0) return a;
+  const double r1 = std::fma(-k, kTwoPi1, a);
+  const double r2 = std::fma(-k, kTwoPi2, r1);
+  return std::fma(-k, kTwoPi3, r2);
 }
 
 glm::mat3 normal_matrix(const glm::mat4& model) { return glm::transpose(glm::inverse(glm::mat3(model))); }

@@ -16,6 +16,7 @@
 #include <cstring>
 #include <functional>
 #include <glm/gtc/matrix_transform.hpp>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -42,7 +43,13 @@ namespace {
 constexpr uint32_t kMagenta = 0xFFFF00FFu;
 constexpr glm::vec3 kKnotOffset(15.f, 0.f, 0.f), kCylinderOffset(-15.f, -5.f, 0.f);
 
-glm::vec3 sphere_centre(double t) { return {float(25.0 * std::sin(t / 2)), 5.f, float(25.0 * std::cos(t / 2))}; }
+/// The orbit (docs/scenes.md): angle t / 2 in double, reduced beyond a half turn
+/// (the same sine and cosine to an ulp, independent of the math library's reduction).
+glm::vec3 sphere_centre(double t) {
+  const double half = t / 2;
+  const double a = half >= -std::numbers::pi && half <= std::numbers::pi ? half : reduce_angle(half);
+  return {float(25.0 * std::sin(a)), 5.f, float(25.0 * std::cos(a))};
+}
 
 /// False only if the sphere (centre, radius) lies entirely outside one plane of the
 /// view frustum of view_proj (planes from the rows of the matrix, normalized).

@@ -225,12 +225,38 @@ FrameRange frame_range(const Options& o) {
   return {o.frame_start, o.frame_step, int((int64_t(o.frame_end) - o.frame_start) / o.frame_step + 1)};
 }
 
+/// The longest animation time accepted, in seconds. Up to it a frame's time (double,
+/// ulp 1.2e-7 s at 1e9) resolves the frame step 1/fps and the scenes' angles are
+/// reduced exactly in double (camera.h: animation_angle), so every frame is its own
+/// image; beyond it that is neither tested nor, for ever larger times, true.
+constexpr double kMaxTime = 1e9;
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  return buf;
+}
+
 /// "--frames 3" or "--frame-start 0 --frame-end 7", as the range was given.
 std::string range_text(const Options& o) {
   if (!o.range) return "--frames " + std::to_string(o.frames);
   std::string t = "--frame-start " + std::to_string(o.frame_start) + " --frame-end " + std::to_string(o.frame_end);
   if (o.frame_step != 1) t += " --frame-step " + std::to_string(o.frame_step);
   return t;
+}
+
+/// Throws when --time, or the time of the last frame (--time + last / --fps), is
+/// beyond kMaxTime.
+void check_time_range(const Options& o, const FrameRange& frames) {
+  const char* why =
+      " (the range in which frame times resolve the frame step and animation angles keep double precision)";
+  if (o.time > kMaxTime)
+    throw std::runtime_error("--time must be at most 1e9 s" + std::string(why) + ", not " + number_text(o.time));
+  const double last = o.time + frames.last() / o.fps;
+  if (!(last <= kMaxTime))
+    throw std::runtime_error("frame " + std::to_string(frames.last()) + " of " + range_text(o) +
+                             " is at t = --time + " + std::to_string(frames.last()) +
+                             " / --fps = " + number_text(last) + " s: frame times must be at most 1e9 s" + why);
 }
 
 int run(const Options& o, SceneParams& params) {
@@ -241,6 +267,7 @@ int run(const Options& o, SceneParams& params) {
                              " is out of range (1.." + std::to_string(raster::kMaxImageSize) + " per side)");
   if (!std::isfinite(o.time) || o.time < 0.0) throw std::runtime_error("--time must be a finite number >= 0");
   const FrameRange frames = frame_range(o);
+  check_time_range(o, frames);
   if (o.warmup < 0) throw std::runtime_error("--warmup must be >= 0");
   scenes::check_threads(o.threads);
   if (o.spp_given) scenes::check_spp(o.spp);
@@ -423,7 +450,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--height", o.height, "Image height in pixels (1.." + std::to_string(raster::kMaxImageSize) + ")")
       ->capture_default_str();
-  app.add_option("--time", o.time, "Animation time t in seconds (frame f renders t + f/fps)")->capture_default_str();
+  app.add_option("--time", o.time, "Animation time t in seconds, 0..1e9 (frame f renders t + f/fps, also at most 1e9)")
+      ->capture_default_str();
   app.add_option("--threads", o.threads,
                  "Worker threads, 1.." + std::to_string(scenes::kMaxThreads) + " (default 0: all cores)");
   app.add_option("--out", o.out,

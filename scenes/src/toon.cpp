@@ -26,8 +26,10 @@ class ToonScene final : public Scene {
  protected:
   void draw_frame(raster::Renderer& r, raster::Frame& f, const raster::RenderTarget& target, double t) override {
     const glm::mat4 vp = jittered(camera_.proj(float(target.width) / float(target.height)), target) * camera_.view();
-    const float a = float(0.5 * t);
-    const glm::mat4 model = model_matrix(glm::vec3(0.f), glm::vec3(-a, a, 0.f));
+    // rotated by (-t/2, t/2, 0) (docs/scenes.md); the angle in double, reduced beyond a
+    // half turn (animation_angle), so that frames at large times stay distinct
+    const double a = animation_angle(0.5 * t);
+    const glm::mat4 model = model_matrix(glm::vec3(0.f), glm::dvec3(-a, a, 0.0));
     shading::ToonProgram prog;
     prog.fast_rsqrt = fast_rsqrt_;
     prog.mvp = vp * model;

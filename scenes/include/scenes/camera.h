@@ -7,6 +7,7 @@
 #include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
+#include <numbers>
 
 namespace scenes {
 
@@ -27,10 +28,30 @@ glm::mat4 lookAt(glm::vec3 eye, glm::vec3 target, glm::vec3 up);
 
 /// Rotation from Euler angles (radians) in three.js's default 'XYZ' order:
 /// R = Rx(x) * Ry(y) * Rz(z) (z applied first), as Matrix4.make_rotation_from_euler.
-glm::mat4 euler_xyz(glm::vec3 angles);
+/// Sines and cosines in double, the matrix rounded to float.
+glm::mat4 euler_xyz(glm::dvec3 angles);
+inline glm::mat4 euler_xyz(glm::vec3 angles) { return euler_xyz(glm::dvec3(angles)); }
 
 /// Object transform M = T * R * S, R = euler_xyz(euler_angles).
 glm::mat4 model_matrix(glm::vec3 translation, glm::vec3 euler_angles, glm::vec3 scale = glm::vec3(1.0f));
+/// The same, unscaled, for angles in double (an animation's, animation_angle).
+glm::mat4 model_matrix(glm::vec3 translation, glm::dvec3 euler_angles);
+
+/// a - 2 pi k for the integer k nearest a / (2 pi): the angle in [-pi, pi] (up to an
+/// ulp) with the same sine and cosine, within about an ulp of the exact reduction of
+/// the double a (2 pi in three doubles, Cody-Waite with fused multiply-adds: the first
+/// step is exact, the others add at most an ulp; tested for |a| up to 5e8, |k| < 2^27).
+/// Non-finite a gives NaN.
+double reduce_angle(double a);
+
+/// The angle of an animation (radians) as the scenes use it: inside [-pi, pi] the
+/// float-rounded angle the scenes have always used (the same images at every time
+/// t that keeps it there); beyond, reduce_angle(a), exact in double, so that a large
+/// --time still moves the scene by the frame step (a float angle of 5e6 rad is 0.5 rad
+/// coarse).
+inline double animation_angle(double a) {
+  return a >= -std::numbers::pi && a <= std::numbers::pi ? double(float(a)) : reduce_angle(a);
+}
 
 /// Inverse-transpose of the upper 3x3 of model: takes object-space normals to world
 /// space (the scenes' shaders work in world space). Not normalized.
