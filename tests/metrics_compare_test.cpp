@@ -362,7 +362,9 @@ TEST(Compare, ExrAndPngGiveSameValues) {
   write(dir.file("a.exr"), a, OIIO::TypeDesc::FLOAT);
   write(dir.file("b.exr"), b, OIIO::TypeDesc::FLOAT);
   const metrics::ImageDiff p = compare_images(dir.file("a.png"), dir.file("b.png"));
-  const metrics::ImageDiff e = compare_images(dir.file("a.exr"), dir.file("b.exr"));
+  metrics::CompareOptions ldr;
+  ldr.flip_mode = metrics::FlipMode::kLdr;  // two EXRs are HDR-FLIP by default (HdrFlip tests)
+  const metrics::ImageDiff e = compare_images(dir.file("a.exr"), dir.file("b.exr"), ldr);
   EXPECT_GT(p.flip_mean, 0.0);
   EXPECT_EQ(p.width, e.width);
   EXPECT_EQ(p.height, e.height);
@@ -422,6 +424,250 @@ TEST(Compare, BadBuffersThrow) {
   EXPECT_THROW(compare_images(a.v.data(), nullptr, 4, 4), std::invalid_argument);
   EXPECT_THROW(flip_ldr(a.v.data(), a.v.data(), 0, 4), std::invalid_argument);
   EXPECT_THROW(flip_ldr(a.v.data(), a.v.data(), 4, 4, 0.0), std::invalid_argument);
+}
+
+// A NaN value makes the RMS and so the PSNR NaN (null in JSON), never the "inf" of
+// identical images (issue 17 item 10).
+TEST(Compare, NanValueGivesNanPsnrNotInf) {
+  Rgb a(4, 4, 0.5f), b(4, 4, 0.5f);
+  b.at(1, 2, 0) = std::numeric_limits<float>::quiet_NaN();
+  const metrics::ImageDiff d = compare_images(a.v.data(), b.v.data(), 4, 4);
+  EXPECT_TRUE(std::isnan(d.psnr)) << d.psnr;
+  EXPECT_TRUE(std::isnan(d.rms));
+  EXPECT_TRUE(std::isnan(d.mean_abs));
+  EXPECT_EQ(d.pixels_over_1, 1);  // the NaN pixel differs
+  EXPECT_EQ(d.pixels_over_4, 1);
+  EXPECT_TRUE(std::isfinite(d.flip_mean)) << d.flip_mean;  // FLIP reads NaN as 0 (the reference tool)
+  EXPECT_NE(metrics::to_json(d).find("\"psnr\":null"), std::string::npos) << metrics::to_json(d);
+}
+
+// ---- HDR-FLIP ---------------------------------------------------------------------
+
+/// FLIP's ACES tone mapper written out from its definition (the test's own copy).
+double aces(double x) {
+  const double k0 = 0.6 * 0.6 * 2.51, k1 = 0.6 * 0.03, k3 = 0.6 * 0.6 * 2.43, k4 = 0.6 * 0.59, k5 = 0.14;
+  return std::clamp((k0 * x * x + k1 * x) / (k3 * x * x + k4 * x + k5), 0.0, 1.0);
+}
+
+/// The input that aces maps to 0.85, by bisection (aces is increasing on x >= 0).
+double x85() {
+  double lo = 0.0, hi = 100.0;
+  for (int i = 0; i < 200; ++i) (aces(0.5 * (lo + hi)) < 0.85 ? lo : hi) = 0.5 * (lo + hi);
+  return lo;
+}
+
+/// A linear HDR picture: the 8-bit test picture scaled to a range of about 2^12, a
+/// bright disc of 40.
+Rgb hdr_picture(int w, int h) {
+  Rgb img = picture(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        float& v = img.at(x, y, c);
+        v = 0.01f + v * v * std::exp2(4.0f * float(x) / float(w));
+        if ((x - w / 3) * (x - w / 3) + (y - h / 2) * (y - h / 2) < 16) v = 40.0f;
+      }
+  return img;
+}
+
+TEST(HdrFlip, ToneMapperValues) {
+  EXPECT_EQ(metrics::aces_tone_map(0.0), 0.0);
+  EXPECT_EQ(metrics::aces_tone_map(-1.0), 0.0);
+  EXPECT_EQ(metrics::aces_tone_map(std::nan("")), 0.0);
+  EXPECT_EQ(metrics::aces_tone_map(INFINITY), 1.0);
+  EXPECT_NEAR(metrics::aces_tone_map(1.0), 0.9216 / 1.3688, 1e-12);
+  EXPECT_NEAR(metrics::aces_tone_map(x85()), 0.85, 1e-12);
+  EXPECT_NEAR(x85(), 2.1189, 1e-4);
+  for (double x = 1e-3; x < 1e4; x *= 1.5) EXPECT_NEAR(metrics::aces_tone_map(x), aces(x), 1e-15) << x;
+}
+
+// Start and stop exposure: the brightest luminance and the median at 0.85 after
+// tone mapping; count max(2, ceil(stop - start)).
+TEST(HdrFlip, ExposureRangeOfConstructedImages) {
+  const double x = x85();
+  const auto range = [](std::vector<float> grey, bool colour = false) {
+    std::vector<float> rgb;
+    for (float g : grey)
+      for (int c = 0; c < 3; ++c) rgb.push_back(colour ? (c == 0 ? g : 0.0f) : g);
+    return metrics::hdr_exposure_range(rgb.data(), int(grey.size()), 1);
+  };
+  // odd count: median 4 of 1, 2, 4, 8, 16 (grey: Y = the value, the weights sum to 1)
+  metrics::ExposureRange r = range({16, 1, 4, 2, 8});
+  EXPECT_NEAR(r.start, std::log2(x / 16), 1e-12);
+  EXPECT_NEAR(r.stop, std::log2(x / 4), 1e-12);
+  EXPECT_EQ(r.count, 2);
+  EXPECT_NEAR(r.exposure(1), r.stop, 1e-12);
+  // even count: the mean of the middle two (numpy's percentile 50), 3 of 1, 2, 4, 8
+  r = range({8, 1, 2, 4});
+  EXPECT_NEAR(r.stop, std::log2(x / 3), 1e-12);
+  // a range of 10.2 stops: 11 exposures, 1.02 apart
+  r = range({1.0f, 1.0f, float(std::exp2(10.2))});
+  EXPECT_NEAR(r.stop - r.start, 10.2, 1e-6);
+  EXPECT_EQ(r.count, 11);
+  EXPECT_NEAR(r.exposure(1) - r.exposure(0), 1.02, 1e-6);
+  // red only: Y = 0.2126 R
+  r = range({2.0f}, true);
+  EXPECT_NEAR(r.start, std::log2(x / (0.2126 * 2)), 1e-6);
+  EXPECT_EQ(r.count, 1);  // start == stop
+  // all black: exposure 0 only; a black median: the smallest positive luminance
+  r = range({0, 0, 0});
+  EXPECT_EQ(r.start, 0.0);
+  EXPECT_EQ(r.stop, 0.0);
+  EXPECT_EQ(r.count, 1);
+  r = range({0, 0, 0, 5, 10});
+  EXPECT_NEAR(r.stop, std::log2(x / 5), 1e-12);
+  // NaN and negative values count as 0, values beyond 65536 as 65536
+  r = range({std::nanf(""), -3.0f, 1e30f});
+  EXPECT_NEAR(r.start, std::log2(x / 65536), 1e-12);
+}
+
+TEST(HdrFlip, IdenticalImagesGiveZero) {
+  const Rgb a = hdr_picture(40, 30);
+  const metrics::ExposureRange r = metrics::hdr_exposure_range(a.v.data(), a.w, a.h);
+  EXPECT_GE(r.count, 5);
+  std::vector<float> map;
+  EXPECT_EQ(metrics::flip_hdr(a.v.data(), a.v.data(), a.w, a.h, r, 67.0, &map), 0.0);
+  ASSERT_EQ(map.size(), size_t(a.w) * a.h);
+  for (float e : map) ASSERT_EQ(e, 0.0f);
+}
+
+// HDR-FLIP of a uniform pair is the largest LDR-FLIP of the pair tone mapped at each
+// exposure and sRGB-encoded (the reference tool's pipeline, with the test's own tone
+// mapper and encoding); the sRGB round trip costs float rounding only.
+TEST(HdrFlip, UniformPairIsTheLargestLdrFlipOverTheExposures) {
+  const float ca[3] = {2.0f, 0.9f, 0.3f}, cb[3] = {1.6f, 1.1f, 0.3f};
+  Rgb a(10, 8), b(10, 8);
+  for (size_t i = 0; i < a.v.size(); ++i) a.v[i] = ca[i % 3], b.v[i] = cb[i % 3];
+  const metrics::ExposureRange r{-3.0, 2.0, 6};
+  const double hdr = metrics::flip_hdr(a.v.data(), b.v.data(), a.w, a.h, r, 67.0);
+  const auto encode = [](double v) { return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055; };
+  double worst = 0.0;
+  for (int i = 0; i < r.count; ++i) {
+    Rgb ta = a, tb = b;
+    for (size_t k = 0; k < a.v.size(); ++k) {
+      ta.v[k] = float(encode(aces(std::exp2(r.exposure(i)) * a.v[k])));
+      tb.v[k] = float(encode(aces(std::exp2(r.exposure(i)) * b.v[k])));
+    }
+    worst = std::max(worst, flip_ldr(ta.v.data(), tb.v.data(), a.w, a.h, 67.0));
+  }
+  EXPECT_GT(hdr, 0.05);
+  EXPECT_NEAR(hdr, worst, 2e-5);
+}
+
+// The HDR-FLIP map is, pixel by pixel, the maximum of the single-exposure maps.
+TEST(HdrFlip, MapIsThePerPixelMaximumOverExposures) {
+  const Rgb a = hdr_picture(48, 32);
+  Rgb b = a;
+  for (float& v : b.v) v *= 1.1f;
+  for (int y = 10; y < 20; ++y) b.at(5, y, 1) = 0.0f;
+  const metrics::ExposureRange r = metrics::hdr_exposure_range(a.v.data(), a.w, a.h);
+  std::vector<float> map, one, expected(size_t(a.w) * a.h, 0.0f);
+  metrics::flip_hdr(a.v.data(), b.v.data(), a.w, a.h, r, 67.0, &map);
+  bool inner_wins = false;  // some pixel's maximum is at neither end of the range
+  for (int i = 0; i < r.count; ++i) {
+    const double e = r.exposure(i);
+    metrics::flip_hdr(a.v.data(), b.v.data(), a.w, a.h, {e, e, 1}, 67.0, &one);
+    for (size_t k = 0; k < one.size(); ++k) {
+      if (i > 0 && i < r.count - 1 && one[k] > expected[k] && one[k] > 0.01f) inner_wins = true;
+      expected[k] = std::max(expected[k], one[k]);
+    }
+  }
+  EXPECT_EQ(map, expected);
+  EXPECT_TRUE(inner_wins);
+}
+
+// Scaling both images by 2^k moves the automatic exposures by -k stops and leaves
+// HDR-FLIP as it is (up to the rounding of 2^e x).
+TEST(HdrFlip, ScaleByAPowerOfTwoShiftsTheExposures) {
+  const Rgb a = hdr_picture(40, 30);
+  Rgb b = add_noise(a, 0.2f, 9), a4 = a, b4 = b;
+  for (float& v : a4.v) v *= 4.0f;
+  for (float& v : b4.v) v *= 4.0f;
+  const metrics::ExposureRange r = metrics::hdr_exposure_range(a.v.data(), a.w, a.h);
+  const metrics::ExposureRange r4 = metrics::hdr_exposure_range(a4.v.data(), a.w, a.h);
+  EXPECT_NEAR(r4.start, r.start - 2, 1e-12);
+  EXPECT_NEAR(r4.stop, r.stop - 2, 1e-12);
+  EXPECT_EQ(r4.count, r.count);
+  const double f = metrics::flip_hdr(a.v.data(), b.v.data(), a.w, a.h, r);
+  EXPECT_GT(f, 0.01);
+  EXPECT_NEAR(metrics::flip_hdr(a4.v.data(), b4.v.data(), a.w, a.h, r4), f, 1e-6);
+}
+
+// Two EXR files: HDR-FLIP with the exposures of the first, said so in JSON; an EXR
+// against a PNG stays LDR-FLIP; kHdr and kLdr force the mode.
+TEST(HdrFlip, ExrPairsUseHdrFlip) {
+  TempDir dir;
+  const Rgb a = hdr_picture(32, 24);
+  const Rgb b = add_noise(a, 0.3f, 4);
+  write(dir.file("a.exr"), a, OIIO::TypeDesc::FLOAT);
+  write(dir.file("b.exr"), b, OIIO::TypeDesc::FLOAT);
+  write(dir.file("b.png"), b, OIIO::TypeDesc::UINT8);
+  const metrics::ImageDiff d = compare_images(dir.file("a.exr"), dir.file("b.exr"));
+  const metrics::ExposureRange r = metrics::hdr_exposure_range(a.v.data(), a.w, a.h);
+  EXPECT_TRUE(d.flip_hdr);
+  EXPECT_EQ(d.flip_exposures, r.count);
+  EXPECT_DOUBLE_EQ(d.flip_start_exposure, r.start);
+  EXPECT_DOUBLE_EQ(d.flip_stop_exposure, r.stop);
+  EXPECT_NEAR(d.flip_mean, metrics::flip_hdr(a.v.data(), b.v.data(), a.w, a.h, r), 1e-9);
+  const std::string j = metrics::to_json(d);
+  EXPECT_NE(j.find("\"flip_mode\":\"hdr\""), std::string::npos) << j;
+  EXPECT_NE(j.find("\"flip_exposures\":{\"start\":"), std::string::npos) << j;
+  EXPECT_NE(j.find(",\"count\":" + std::to_string(r.count) + "}"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"flip_ppd\":67.02"), std::string::npos) << j;
+  const metrics::ImageDiff mixed = compare_images(dir.file("a.exr"), dir.file("b.png"));
+  EXPECT_FALSE(mixed.flip_hdr);
+  EXPECT_NE(metrics::to_json(mixed).find("\"flip_mode\":\"ldr\""), std::string::npos);
+  EXPECT_EQ(metrics::to_json(mixed).find("flip_exposures"), std::string::npos);
+  metrics::CompareOptions o;
+  o.flip_mode = metrics::FlipMode::kLdr;
+  EXPECT_FALSE(compare_images(dir.file("a.exr"), dir.file("b.exr"), o).flip_hdr);
+  o.flip_mode = metrics::FlipMode::kHdr;
+  EXPECT_TRUE(compare_images(dir.file("a.exr"), dir.file("b.png"), o).flip_hdr);
+}
+
+// The pixels per degree reach FLIP (a larger viewing distance changes it) and are
+// checked: finite and > 0.
+TEST(HdrFlip, PixelsPerDegreeOptionIsUsedAndChecked) {
+  const Rgb a = picture(40, 30);
+  const Rgb b = add_noise(a, 0.1f, 2);
+  metrics::CompareOptions o;
+  EXPECT_EQ(compare_images(a.v.data(), b.v.data(), a.w, a.h, o).flip_mean, flip(a, b));
+  o.ppd = 20.0;
+  const metrics::ImageDiff d = compare_images(a.v.data(), b.v.data(), a.w, a.h, o);
+  EXPECT_EQ(d.flip_ppd, 20.0);
+  EXPECT_EQ(d.flip_mean, flip_ldr(a.v.data(), b.v.data(), a.w, a.h, 20.0));
+  EXPECT_NE(d.flip_mean, flip(a, b));
+  for (double bad : {-1.0, double(NAN), double(INFINITY)}) {
+    o.ppd = bad;
+    EXPECT_THROW(compare_images(a.v.data(), b.v.data(), a.w, a.h, o), std::invalid_argument) << bad;
+    EXPECT_THROW(metrics::flip_hdr(a.v.data(), b.v.data(), a.w, a.h, {}, bad), std::invalid_argument) << bad;
+  }
+  EXPECT_THROW(metrics::flip_hdr(a.v.data(), b.v.data(), a.w, a.h, {0.0, 1.0, 0}), std::invalid_argument);
+}
+
+// The error-map picture: level 0 is magma's near-black, level 255 its pale yellow,
+// the levels in between brighter and brighter; 256 levels as the reference tool.
+TEST(HdrFlip, MagmaErrorMapColours) {
+  std::vector<float> e(256);
+  for (int i = 0; i < 256; ++i) e[i] = i / 255.0f;
+  const std::vector<uint32_t> c = metrics::magma_rgba8(e, 256, 1);
+  ASSERT_EQ(c.size(), 256u);
+  const auto ch = [&](int i, int k) { return int(c[i] >> (8 * k) & 0xFF); };
+  EXPECT_LE(ch(0, 0) + ch(0, 1) + ch(0, 2), 6);  // magma(0) = (0.001, 0.000, 0.014)
+  EXPECT_GE(ch(255, 0), 250);                    // magma(1) = (0.987, 0.991, 0.750)
+  EXPECT_GE(ch(255, 1), 250);
+  EXPECT_NEAR(ch(255, 2), 191, 2);
+  EXPECT_NEAR(ch(128, 0), 183, 3);  // magma(0.5) = (0.716, 0.215, 0.475)
+  EXPECT_NEAR(ch(128, 1), 55, 3);
+  EXPECT_NEAR(ch(128, 2), 121, 3);
+  for (int i = 0; i < 256; ++i) EXPECT_EQ(c[i] >> 24, 0xFFu);
+  for (int i = 8; i < 256; i += 8) {
+    const auto luma = [&](int j) { return 0.2126 * ch(j, 0) + 0.7152 * ch(j, 1) + 0.0722 * ch(j, 2); };
+    EXPECT_GT(luma(i), luma(i - 8)) << i;
+  }
+  // NaN as 0, out-of-range errors clamped; a size that does not match throws
+  EXPECT_EQ(metrics::magma_rgba8({std::nanf(""), -1.0f, 2.0f}, 3, 1), (std::vector<uint32_t>{c[0], c[0], c[255]}));
+  EXPECT_THROW(metrics::magma_rgba8(e, 10, 10), std::invalid_argument);
 }
 
 }  // namespace

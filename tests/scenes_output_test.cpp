@@ -2,6 +2,7 @@
 // inputs (scenes/validate.h): a full disk, a name at the length limit, symbolic
 // links, file modes, SIGINT/SIGTERM during a sequence, and bad options and inputs
 // that must be reported in one line before anything is written.
+#include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imageio.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -421,6 +422,63 @@ TEST_F(BadInput, SkyDirectories) {
   expect_rejected("--scene env --sky " + path("sky_dup"),
                   "two files for face px, '" + path("sky_dup/px.png") + "' and '" + path("sky_dup/px.tif") + "'");
   expect_dump_rejected("--sky " + path("nosuch"), "does not exist");  // every scene's textures: still checked
+}
+
+// --compare's own options: --flip-ppd finite and > 0, --flip-mode one of three,
+// --diff-out a writable .png; each is an error without --compare.
+TEST_F(BadInput, CompareOptions) {
+  const std::string cmp = "--compare " + path("full.png") + " " + path("full.png");
+  expect_rejected(cmp + " --flip-ppd 0", "--flip-ppd must be a finite number > 0, not 0");
+  expect_rejected(cmp + " --flip-ppd -3", "not -3");
+  expect_rejected(cmp + " --flip-ppd inf", "--flip-ppd must be a finite number > 0, not inf");
+  expect_rejected(cmp + " --flip-mode log", "--flip-mode must be auto, ldr or hdr, not 'log'");
+  expect_rejected(cmp + " --diff-out " + (dir_ / "out" / "map.jpg").string(), "--diff-out must name a .png file");
+  expect_rejected(cmp + " --diff-out " + (dir_ / "out" / "nosuch" / "map.png").string(), "nosuch");
+  expect_rejected("--flip-ppd 30", "--flip-ppd applies to --compare only");
+  expect_rejected("--diff-out m.png", "--diff-out applies to --compare only");
+  expect_rejected("--flip-mode hdr", "--flip-mode applies to --compare only");
+}
+
+// --compare --diff-out writes FLIP's error map as a PNG of the images' size (magma:
+// the identical pair is magma(0) everywhere, a changed frame has brighter pixels);
+// --flip-ppd reaches the JSON; two EXRs are compared with HDR-FLIP.
+TEST(Cli, CompareWritesTheErrorMap) {
+  const fs::path d = fresh_dir("diffmap");
+  for (const char* t : {"1", "1.5"})
+    for (const char* ext : {"png", "exr"}) {
+      const CliResult r = run_cli(std::string("--width 48 --height 27 --time ") + t + " --out " +
+                                  (d / (std::string("t") + t + "." + ext)).string());
+      ASSERT_EQ(r.code, 0) << r.err;
+    }
+  const auto read_map = [](const fs::path& p) {
+    OIIO::ImageBuf buf(p.string());
+    EXPECT_TRUE(buf.read(0, 0, true, OIIO::TypeDesc::UINT8)) << p;
+    EXPECT_EQ(buf.spec().width, 48);
+    EXPECT_EQ(buf.spec().height, 27);
+    std::vector<unsigned char> px(size_t(48) * 27 * buf.nchannels());
+    buf.get_pixels(buf.roi(), OIIO::TypeDesc::UINT8, px.data());
+    return std::make_pair(px, buf.nchannels());
+  };
+  const CliResult same = run_cli("--compare " + (d / "t1.png").string() + " " + (d / "t1.png").string() +
+                                 " --diff-out " + (d / "same.png").string());
+  ASSERT_EQ(same.code, 0) << same.err;
+  EXPECT_NE(same.out.find("\"flip_mode\":\"ldr\""), std::string::npos) << same.out;
+  const auto [zero, nch] = read_map(d / "same.png");
+  ASSERT_GE(nch, 3);
+  for (size_t i = 0; i < zero.size(); i += nch) ASSERT_LE(zero[i] + zero[i + 1] + zero[i + 2], 6) << i;
+  const CliResult moved = run_cli("--compare " + (d / "t1.png").string() + " " + (d / "t1.5.png").string() +
+                                  " --diff-out " + (d / "moved.png").string() + " --flip-ppd 30");
+  ASSERT_EQ(moved.code, 0) << moved.err;
+  EXPECT_NE(moved.out.find("\"flip_ppd\":30}"), std::string::npos) << moved.out;
+  const auto [px, n2] = read_map(d / "moved.png");
+  int bright = 0;
+  for (size_t i = 0; i < px.size(); i += n2) bright += px[i] > 128;
+  EXPECT_GT(bright, 10);
+  const CliResult hdr = run_cli("--compare " + (d / "t1.exr").string() + " " + (d / "t1.5.exr").string());
+  ASSERT_EQ(hdr.code, 0) << hdr.err;
+  EXPECT_NE(hdr.out.find("\"flip_mode\":\"hdr\",\"flip_ppd\":67.02"), std::string::npos) << hdr.out;
+  EXPECT_NE(hdr.out.find("\"flip_exposures\":{"), std::string::npos) << hdr.out;
+  fs::remove_all(d);
 }
 
 // --stats reports the threads used; --compare tells identical images ("inf") apart.

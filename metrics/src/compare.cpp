@@ -403,8 +403,10 @@ void hconv_row(const float* src, int w, const Kernel& k, float* dst, float* padd
 }
 
 /// The five planes of one image over a band: Hunt Lab of the CSF-filtered image,
-/// edge and point strength. Writes them to out (5 planes of band rows).
-void band_planes(const float* rgb, int w, int h, int y0, int y1, const FlipFilters& f, BandBuffers& bb, float* out) {
+/// edge and point strength. Writes them to out (5 planes of band rows). rgb is
+/// sRGB-encoded, or linear (HDR-FLIP's tone-mapped exposures) when `linear`.
+void band_planes(const float* rgb, bool linear, int w, int h, int y0, int y1, const FlipFilters& f, BandBuffers& bb,
+                 float* out) {
   const auto& k = colour();
   const int R = f.radius;
   const int ys = std::max(0, y0 - R), ye = std::min(h, y1 + R);
@@ -414,7 +416,7 @@ void band_planes(const float* rgb, int w, int h, int y0, int y1, const FlipFilte
   const int band = y1 - y0;
   auto out_row = [&](int plane, int y) { return out + (size_t(plane) * band + (y - y0)) * w; };
 
-  // sRGB -> linear RGB -> YyCxCz and Y/Yn, then the horizontal passes, for band and halo
+  // sRGB -> linear RGB (clamped) -> YyCxCz and Y/Yn, then the horizontal passes, for band and halo
   float* r = bb.rows.get();
   float* g = r + w;
   float* b = g + w;
@@ -423,7 +425,8 @@ void band_planes(const float* rgb, int w, int h, int y0, int y1, const FlipFilte
     for (int x = 0; x < w; ++x) r[x] = p[3 * x], g[x] = p[3 * x + 1], b[x] = p[3 * x + 2];
     float *oy = in_row(0, y), *ocx = in_row(1, y), *ocz = in_row(2, y), *olum = in_row(3, y);
     for_lanes(w, [&]<class F>(int x, int) {
-      const V3<F> lin = {{srgb_to_linear(get<F>(r + x)), srgb_to_linear(get<F>(g + x)), srgb_to_linear(get<F>(b + x))}};
+      const auto decode = [&](const float* p) { return linear ? clamp01(get<F>(p)) : srgb_to_linear(get<F>(p)); };
+      const V3<F> lin = {{decode(r + x), decode(g + x), decode(b + x)}};
       const V3<F> c = xyz_to_ycxcz(mul(k.to_xyz, lin));
       put(oy + x, c.v[0]);
       put(ocx + x, c.v[1]);
@@ -499,6 +502,7 @@ void check_buffers(const float* a, const float* b, int width, int height, const 
 
 struct LoadedRgb {
   int width = 0, height = 0;
+  bool exr = false;  // an OpenEXR file (HDR-FLIP's input)
   std::vector<float> rgb;
 };
 
@@ -519,6 +523,7 @@ LoadedRgb load_rgb(const std::string& path) {
   const int nch = buf.nchannels();
   if (roi.width() <= 0 || roi.height() <= 0 || nch <= 0) throw std::runtime_error("image '" + path + "' is empty");
   LoadedRgb img;
+  img.exr = std::string(buf.file_format_name()) == "openexr";
   img.width = roi.width();
   img.height = roi.height();
   img.rgb.resize(size_t(img.width) * img.height * 3);
@@ -549,12 +554,20 @@ double pixels_per_degree(double distance_m, double monitor_width_m, double monit
   return distance_m * (monitor_width_px / monitor_width_m) * (std::numbers::pi / 180.0);
 }
 
-double flip_ldr(const float* a, const float* b, int width, int height, double ppd, std::vector<float>* error_map) {
-  check_buffers(a, b, width, height, "flip_ldr");
-  if (!(ppd > 0.0) || !std::isfinite(ppd)) throw std::invalid_argument("flip_ldr: pixels per degree must be > 0");
+namespace {
+
+void check_ppd(double ppd, const char* who) {
+  if (!(ppd > 0.0) || !std::isfinite(ppd))
+    throw std::invalid_argument(std::string(who) + ": pixels per degree must be finite and > 0, not " +
+                                std::to_string(ppd));
+}
+
+/// LDR-FLIP of sRGB-encoded (or, with `linear`, linear) images; see flip_ldr.
+double flip_core(const float* a, const float* b, bool linear, int width, int height, double ppd,
+                 std::vector<float>* error_map, const char* who) {
   const FlipFilters filters(ppd);
   if (filters.radius > 4096)
-    throw std::invalid_argument("flip_ldr: " + std::to_string(ppd) +
+    throw std::invalid_argument(std::string(who) + ": " + std::to_string(ppd) +
                                 " pixels per degree is too many (filters wider than 4096 pixels)");
   const float cmax = flip_cmax();
   const float bend = kPc * cmax;
@@ -571,8 +584,8 @@ double flip_ldr(const float* a, const float* b, int width, int height, double pp
       const int y0 = band * kBandRows, y1 = std::min(height, y0 + kBandRows), n = y1 - y0;
       float* oa = bb.out.get();
       float* ob = oa + 5 * size_t(kBandRows) * w;
-      band_planes(a, w, height, y0, y1, filters, bb, oa);
-      band_planes(b, w, height, y0, y1, filters, bb, ob);
+      band_planes(a, linear, w, height, y0, y1, filters, bb, oa);
+      band_planes(b, linear, w, height, y0, y1, filters, bb, ob);
       auto plane = [&](float* o, int p, int y) { return o + (size_t(p) * n + (y - y0)) * w; };
       for (int y = y0; y < y1; ++y) {
         const float *la0 = plane(oa, 0, y), *la1 = plane(oa, 1, y), *la2 = plane(oa, 2, y);
@@ -608,7 +621,112 @@ double flip_ldr(const float* a, const float* b, int width, int height, double pp
   return total / (double(width) * height);
 }
 
-ImageDiff compare_images(const float* a, const float* b, int width, int height) {
+// FLIP's ACES coefficients: (k0 x^2 + k1 x + k2) / (k3 x^2 + k4 x + k5), the 0.6
+// pre-exposure of Narkowicz's fit folded in.
+constexpr double kAces[6] = {0.6 * 0.6 * 2.51, 0.6 * 0.03, 0.0, 0.6 * 0.6 * 2.43, 0.6 * 0.59, 0.14};
+
+/// An HDR input value as HDR-FLIP reads it: NaN and negatives 0, at most 65536.
+double hdr_value(float v) { return v > 0.0f ? std::min(double(v), 65536.0) : 0.0; }
+
+}  // namespace
+
+double flip_ldr(const float* a, const float* b, int width, int height, double ppd, std::vector<float>* error_map) {
+  check_buffers(a, b, width, height, "flip_ldr");
+  check_ppd(ppd, "flip_ldr");
+  return flip_core(a, b, false, width, height, ppd, error_map, "flip_ldr");
+}
+
+double aces_tone_map(double x) {
+  if (!(x > 0.0)) return 0.0;
+  if (x > 1e100) return 1.0;  // the limit k0 / k3 > 1, clamped (and no inf / inf)
+  const double y = (x * (kAces[0] * x + kAces[1]) + kAces[2]) / (x * (kAces[3] * x + kAces[4]) + kAces[5]);
+  return std::clamp(y, 0.0, 1.0);
+}
+
+ExposureRange hdr_exposure_range(const float* reference, int width, int height) {
+  check_buffers(reference, reference, width, height, "hdr_exposure_range");
+  const size_t n = size_t(width) * height;
+  std::vector<double> lum(n);
+  for (size_t i = 0; i < n; ++i)
+    lum[i] = 0.2126 * hdr_value(reference[3 * i]) + 0.7152 * hdr_value(reference[3 * i + 1]) +
+             0.0722 * hdr_value(reference[3 * i + 2]);
+  const double y_max = *std::max_element(lum.begin(), lum.end());
+  ExposureRange r;
+  if (y_max == 0.0) return r;  // all black: exposure 0 only
+  // the median (numpy's percentile 50: the mean of the middle two for an even count)
+  std::nth_element(lum.begin(), lum.begin() + n / 2, lum.end());
+  double median = lum[n / 2];
+  if (n % 2 == 0) median = 0.5 * (median + *std::max_element(lum.begin(), lum.begin() + n / 2));
+  if (median == 0.0) {
+    median = y_max;
+    for (double v : lum)
+      if (v > 0.0) median = std::min(median, v);
+  }
+  // x85: the larger root of (k0 - t k3) x^2 + (k1 - t k4) x + (k2 - t k5) = 0, t = 0.85
+  constexpr double t = 0.85;
+  const double qa = kAces[0] - t * kAces[3], qb = kAces[1] - t * kAces[4], qc = kAces[2] - t * kAces[5];
+  const double x85 = (-qb + std::sqrt(qb * qb - 4 * qa * qc)) / (2 * qa);
+  r.start = std::log2(x85 / y_max);
+  r.stop = std::log2(x85 / median);
+  r.count = r.start == r.stop ? 1 : std::max(2, int(std::ceil(r.stop - r.start)));
+  return r;
+}
+
+double flip_hdr(const float* a, const float* b, int width, int height, const ExposureRange& range, double ppd,
+                std::vector<float>* error_map) {
+  check_buffers(a, b, width, height, "flip_hdr");
+  check_ppd(ppd, "flip_hdr");
+  if (range.count < 1 || !std::isfinite(range.start) || !std::isfinite(range.stop))
+    throw std::invalid_argument("flip_hdr: the exposure range needs finite ends and at least one exposure, not " +
+                                std::to_string(range.start) + ".." + std::to_string(range.stop) + " in " +
+                                std::to_string(range.count));
+  const size_t n = size_t(width) * height;
+  std::vector<float> ta(3 * n), tb(3 * n), map(n, 0.0f), one;
+  for (int i = 0; i < range.count; ++i) {
+    const double scale = std::exp2(range.exposure(i));
+    for (size_t k = 0; k < 3 * n; ++k) {
+      ta[k] = float(aces_tone_map(scale * hdr_value(a[k])));
+      tb[k] = float(aces_tone_map(scale * hdr_value(b[k])));
+    }
+    flip_core(ta.data(), tb.data(), true, width, height, ppd, &one, "flip_hdr");
+    for (size_t k = 0; k < n; ++k) map[k] = std::max(map[k], one[k]);
+  }
+  double total = 0.0;
+  for (float e : map) total += e;
+  if (error_map) *error_map = std::move(map);
+  return total / double(n);
+}
+
+std::vector<uint32_t> magma_rgba8(const std::vector<float>& errors, int width, int height) {
+  if (width <= 0 || height <= 0 || errors.size() != size_t(width) * height)
+    throw std::invalid_argument("magma_rgba8: " + std::to_string(errors.size()) + " errors for a " +
+                                std::to_string(width) + "x" + std::to_string(height) + " image");
+  // the reference tool's 256 levels: round(255 e), then the colour map at that level
+  std::vector<float> levels(errors.size());
+  for (size_t i = 0; i < errors.size(); ++i) {
+    const float e = std::isnan(errors[i]) ? 0.0f : std::clamp(errors[i], 0.0f, 1.0f);
+    levels[i] = std::round(e * 255.0f) / 255.0f;
+  }
+  const OIIO::ImageSpec spec(width, height, 1, OIIO::TypeDesc::FLOAT);
+  const OIIO::ImageBuf src(spec, levels.data());
+  const OIIO::ImageBuf rgb = OIIO::ImageBufAlgo::color_map(src, 0, "magma");
+  if (rgb.has_error() || rgb.nchannels() != 3)
+    throw std::runtime_error("magma_rgba8: colour map failed: " + rgb.geterror());
+  std::vector<float> c(errors.size() * 3);
+  rgb.get_pixels(rgb.roi(), OIIO::TypeDesc::FLOAT, c.data());
+  std::vector<uint32_t> out(errors.size());
+  // OpenImageIO's maps are linear light: encoded to sRGB, the map's published values
+  const auto byte = [](float v) {
+    const double l = std::clamp(double(v), 0.0, 1.0);
+    const double e = l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1.0 / 2.4) - 0.055;
+    return uint32_t(std::lround(e * 255.0));
+  };
+  for (size_t i = 0; i < out.size(); ++i)
+    out[i] = byte(c[3 * i]) | byte(c[3 * i + 1]) << 8 | byte(c[3 * i + 2]) << 16 | 0xFF000000u;
+  return out;
+}
+
+ImageDiff compare_images(const float* a, const float* b, int width, int height, const CompareOptions& options) {
   check_buffers(a, b, width, height, "compare_images");
   ImageDiff d;
   d.width = width;
@@ -623,33 +741,70 @@ ImageDiff compare_images(const float* a, const float* b, int width, int height) 
   d.mean_abs = cr.meanerror;
   d.rms = cr.rms_error;
   d.max_abs = cr.maxerror;
-  d.psnr = cr.rms_error > 0.0 ? 20.0 * std::log10(1.0 / cr.rms_error) : std::numeric_limits<double>::infinity();
+  // infinite only for identical images: a NaN RMS (a NaN value) stays NaN
+  d.psnr = cr.rms_error == 0.0 ? std::numeric_limits<double>::infinity() : 20.0 * std::log10(1.0 / cr.rms_error);
 
   // pixels whose largest channel difference exceeds 1/255 and 4/255 (a margin of
-  // 1e-5 keeps 8-bit differences of exactly 1 or 4 levels inside)
+  // 1e-5 keeps 8-bit differences of exactly 1 or 4 levels inside); a NaN difference
+  // is over both
   constexpr double kMargin = 1e-5;
   const size_t n = size_t(width) * height;
+  bool nan = false;
   for (size_t i = 0; i < n; ++i) {
     double m = 0.0;
-    for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(double(a[3 * i + c]) - double(b[3 * i + c])));
-    d.pixels_over_1 += m > 1.0 / 255.0 + kMargin;
-    d.pixels_over_4 += m > 4.0 / 255.0 + kMargin;
+    for (int c = 0; c < 3; ++c) {
+      const double diff = std::abs(double(a[3 * i + c]) - double(b[3 * i + c]));
+      m = std::isnan(diff) || std::isnan(m) ? std::numeric_limits<double>::quiet_NaN() : std::max(m, diff);
+    }
+    nan |= std::isnan(m);
+    d.pixels_over_1 += !(m <= 1.0 / 255.0 + kMargin);
+    d.pixels_over_4 += !(m <= 4.0 / 255.0 + kMargin);
+  }
+  if (nan) {
+    // OpenImageIO's compare skips NaN values (an RMS of 0, an "infinite" PSNR): the
+    // statistics of an image holding NaN are NaN (null in JSON), never identical's "inf"
+    d.mean_abs = d.rms = d.psnr = d.max_abs = std::numeric_limits<double>::quiet_NaN();
   }
   d.frac_within_1 = 1.0 - double(d.pixels_over_1) / double(n);
   d.frac_within_4 = 1.0 - double(d.pixels_over_4) / double(n);
 
-  d.flip_mean = flip_ldr(a, b, width, height);
+  d.flip_ppd = options.ppd == 0.0 ? pixels_per_degree(0.7, 0.7, 3840.0) : options.ppd;
+  check_ppd(d.flip_ppd, "compare_images");
+  d.flip_hdr = options.flip_mode == FlipMode::kHdr;
+  // FLIP reads NaN as 0, as the reference tool does
+  std::vector<float> clean_a, clean_b;
+  if (nan) {
+    const auto clean = [&](const float* p, std::vector<float>& out) {
+      out.assign(p, p + 3 * n);
+      for (float& v : out)
+        if (std::isnan(v)) v = 0.0f;
+      return out.data();
+    };
+    a = clean(a, clean_a);
+    b = clean(b, clean_b);
+  }
+  if (d.flip_hdr) {
+    const ExposureRange range = hdr_exposure_range(a, width, height);
+    d.flip_start_exposure = range.start;
+    d.flip_stop_exposure = range.stop;
+    d.flip_exposures = range.count;
+    d.flip_mean = flip_hdr(a, b, width, height, range, d.flip_ppd, options.error_map);
+  } else {
+    d.flip_mean = flip_ldr(a, b, width, height, d.flip_ppd, options.error_map);
+  }
   return d;
 }
 
-ImageDiff compare_images(const std::string& a, const std::string& b) {
+ImageDiff compare_images(const std::string& a, const std::string& b, const CompareOptions& options) {
   const LoadedRgb ia = load_rgb(a);
   const LoadedRgb ib = load_rgb(b);
   if (ia.width != ib.width || ia.height != ib.height)
     throw std::runtime_error("image sizes differ: '" + a + "' is " + std::to_string(ia.width) + "x" +
                              std::to_string(ia.height) + ", '" + b + "' is " + std::to_string(ib.width) + "x" +
                              std::to_string(ib.height));
-  return compare_images(ia.rgb.data(), ib.rgb.data(), ia.width, ia.height);
+  CompareOptions o = options;
+  if (o.flip_mode == FlipMode::kAuto) o.flip_mode = ia.exr && ib.exr ? FlipMode::kHdr : FlipMode::kLdr;
+  return compare_images(ia.rgb.data(), ib.rgb.data(), ia.width, ia.height, o);
 }
 
 std::string to_json(const ImageDiff& d) {
@@ -675,6 +830,12 @@ std::string to_json(const ImageDiff& d) {
   field("frac_within_1", json_number(d.frac_within_1));
   field("frac_within_4", json_number(d.frac_within_4));
   field("flip_mean", json_number(d.flip_mean));
+  field("flip_mode", d.flip_hdr ? "\"hdr\"" : "\"ldr\"");
+  field("flip_ppd", json_number(d.flip_ppd));
+  if (d.flip_hdr)
+    field("flip_exposures", "{\"start\":" + json_number(d.flip_start_exposure) +
+                                ",\"stop\":" + json_number(d.flip_stop_exposure) +
+                                ",\"count\":" + std::to_string(d.flip_exposures) + "}");
   return s + "}";
 }
 

@@ -410,6 +410,45 @@ int run(const Options& o, SceneParams& params) {
   return 0;
 }
 
+/// The options of --compare.
+struct CompareCli {
+  std::string diff_out;
+  double ppd = metrics::pixels_per_degree(0.7, 0.7, 3840.0);
+  std::string mode = "auto";
+};
+
+/// --compare A B: one JSON line on stdout; with --diff-out the FLIP error map. Every
+/// option is checked, and the map's file, before anything is computed.
+int run_compare(const std::string& a, const std::string& b, const CompareCli& c) {
+  if (!std::isfinite(c.ppd) || c.ppd <= 0.0)
+    throw std::runtime_error("--flip-ppd must be a finite number > 0, not " + number_text(c.ppd));
+  metrics::CompareOptions o;
+  o.ppd = c.ppd;
+  if (c.mode == "auto")
+    o.flip_mode = metrics::FlipMode::kAuto;
+  else if (c.mode == "ldr")
+    o.flip_mode = metrics::FlipMode::kLdr;
+  else if (c.mode == "hdr")
+    o.flip_mode = metrics::FlipMode::kHdr;
+  else
+    throw std::runtime_error("--flip-mode must be auto, ldr or hdr, not '" + c.mode + "'");
+  std::vector<float> map;
+  if (!c.diff_out.empty()) {
+    if (scenes::output_format(c.diff_out) != "png")
+      throw std::runtime_error("--diff-out must name a .png file, not '" + c.diff_out + "'");
+    scenes::check_writable(c.diff_out);
+    o.error_map = &map;
+  }
+  const metrics::ImageDiff d = metrics::compare_images(a, b, o);
+  if (!c.diff_out.empty()) {
+    const std::vector<uint32_t> texels = metrics::magma_rgba8(map, d.width, d.height);
+    const std::vector<unsigned char> png = scenes::encode_png_rgba8(c.diff_out, d.width, d.height, texels.data());
+    scenes::write_file_atomic(c.diff_out, png.data(), png.size());
+  }
+  std::printf("%s\n", metrics::to_json(d).c_str());
+  return 0;
+}
+
 /// The options given that do not apply to the chosen mode: the first one as a
 /// one-line message, or "" when all apply.
 std::string inapplicable(const CLI::App& app, const SceneParams& params, const Options& o) {
@@ -418,11 +457,16 @@ std::string inapplicable(const CLI::App& app, const SceneParams& params, const O
   for (const CLI::Option* opt : app.get_options())
     if (opt->count() > 0) names.push_back(opt->get_name());
   // printing modes first: they apply beside anything
+  const auto compare_option = [](const std::string& n) {
+    return n == "--diff-out" || n == "--flip-ppd" || n == "--flip-mode";
+  };
   if (given("--compare")) {
     for (const std::string& n : names)
-      if (n != "--compare" && n != "--quiet") return n + " does not apply to --compare";
+      if (n != "--compare" && n != "--quiet" && !compare_option(n)) return n + " does not apply to --compare";
     return "";
   }
+  for (const std::string& n : names)
+    if (compare_option(n)) return n + " applies to --compare only";
   if (given("--dump-textures")) {
     for (const std::string& n : names)
       if (n != "--dump-textures" && n != "--quiet" && !params.is_param(n))
@@ -496,11 +540,20 @@ int main(int argc, char** argv) {
                  "visibility pass; auto: per draw, deferred for small triangles (same image in every mode)")
       ->capture_default_str();
   std::vector<std::string> compare_files;
+  CompareCli compare;
   app.add_option("--compare", compare_files,
-                 "Compare two images A B (.png/.exr): print one JSON line (mean_abs, rms, psnr, max_abs, "
-                 "pixels_over_1/4, frac_within_1/4, flip_mean) and exit; psnr is \"inf\" for identical images, "
-                 "null marks a statistic that is NaN")
+                 "Compare two images A B (.png/.exr; A is FLIP's reference): print one JSON line (mean_abs, rms, "
+                 "psnr, max_abs, pixels_over_1/4, frac_within_1/4, flip_mean, flip_mode, flip_ppd, and for HDR-FLIP "
+                 "flip_exposures) and exit; psnr is \"inf\" for identical images, null marks a statistic that is NaN")
       ->expected(2);
+  app.add_option("--diff-out", compare.diff_out,
+                 "--compare: also write the per-pixel FLIP error as a .png in the magma colour map (FLIP's)");
+  app.add_option("--flip-ppd", compare.ppd,
+                 "--compare: FLIP's pixels per degree (default 67.02: 0.7 m from a 0.7 m wide 3840-pixel monitor)");
+  app.add_option("--flip-mode", compare.mode,
+                 "--compare: auto (HDR-FLIP when both images are EXR, else LDR-FLIP), ldr (values read as sRGB, "
+                 "clamped to [0, 1]) or hdr (values read as linear RGB)")
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
     o.spp_given = app.count("--spp") > 0;
@@ -529,8 +582,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (!compare_files.empty()) {
-      std::printf("%s\n", metrics::to_json(metrics::compare_images(compare_files[0], compare_files[1])).c_str());
-      return 0;
+      return run_compare(compare_files[0], compare_files[1], compare);
     }
     return run(o, params);
   } catch (const std::exception& e) {
