@@ -425,7 +425,7 @@ void band_planes(const float* rgb, bool linear, int w, int h, int y0, int y1, co
     for (int x = 0; x < w; ++x) r[x] = p[3 * x], g[x] = p[3 * x + 1], b[x] = p[3 * x + 2];
     float *oy = in_row(0, y), *ocx = in_row(1, y), *ocz = in_row(2, y), *olum = in_row(3, y);
     for_lanes(w, [&]<class F>(int x, int) {
-      const auto decode = [&](const float* p) { return linear ? clamp01(get<F>(p)) : srgb_to_linear(get<F>(p)); };
+      const auto decode = [&](const float* q) { return linear ? clamp01(get<F>(q)) : srgb_to_linear(get<F>(q)); };
       const V3<F> lin = {{decode(r + x), decode(g + x), decode(b + x)}};
       const V3<F> c = xyz_to_ycxcz(mul(k.to_xyz, lin));
       put(oy + x, c.v[0]);

@@ -101,10 +101,11 @@ double aces_tone_map(double x);
 double flip_hdr(const float* a, const float* b, int width, int height, const ExposureRange& range,
                 double ppd = pixels_per_degree(0.7, 0.7, 3840.0), std::vector<float>* error_map = nullptr);
 
-/// FLIP's error-map picture: each error in [0, 1] quantized to 256 levels and coloured
-/// with the magma colour map (OpenImageIO's "magma", linear light, encoded to sRGB), as
-/// the reference tool shows it;
-/// RGBA8 texels packed R | G << 8 | B << 16 | 0xFF << 24, row 0 first.
+/// FLIP's error-map picture: each error in [0, 1] (NaN as 0) quantized to 256 levels
+/// and coloured with the magma colour map, as the reference tool shows it (OpenImageIO's
+/// "magma", which is linear light, encoded to sRGB); RGBA8 texels packed R | G << 8 |
+/// B << 16 | 0xFF << 24, row 0 first. Throws std::invalid_argument when errors does not
+/// hold width * height values.
 std::vector<uint32_t> magma_rgba8(const std::vector<float>& errors, int width, int height);
 
 /// Loads two image files with OpenImageIO (8-bit, 16-bit or float; 1 channel is
