@@ -9,6 +9,7 @@
 
 #include "raster/pipeline.h"
 #include "scenes/cube_pass.h"
+#include "scenes/scene.h"
 #include "shading/basic.h"
 #include "textures/cubemap.h"
 
@@ -56,17 +57,18 @@ inline textures::CubeMap render_wall_cube(raster::Renderer& r, int size, const s
   }
   textures::CubeMap cube(size, true);
   std::array<raster::Frame, 6> frames;
-  render_cube_pass(
-      r, cube, frames, glm::vec3(0.f), 0x3F, -1, raster::FrameOptions{}, false, [&](const CubeFacePass& p) {
-        raster::DrawState st;
-        st.cull = cube_pass_cull(raster::CullMode::kBack);
-        for (size_t q = 0; q < quad_colour.size(); ++q) {
-          shading::FlatProgram prog;
-          prog.mvp = p.view_proj;
-          prog.colour = quad_colour[q];
-          p.frame.draw(r, prog, std::span<const V>(verts), std::span<const uint32_t>(idx.data() + 6 * q, 6), st);
-        }
-      });
+  render_cube_pass(r, cube, frames, glm::vec3(0.f), 0x3F, -1, scenes::clear_values(), raster::FrameOptions{}, false,
+                   [&](const CubeFacePass& p) {
+                     raster::DrawState st;
+                     st.cull = cube_pass_cull(raster::CullMode::kBack);
+                     for (size_t q = 0; q < quad_colour.size(); ++q) {
+                       shading::FlatProgram prog;
+                       prog.mvp = p.view_proj;
+                       prog.colour = quad_colour[q];
+                       p.frame.draw(r, prog, std::span<const V>(verts),
+                                    std::span<const uint32_t>(idx.data() + 6 * q, 6), st);
+                     }
+                   });
   return cube;
 }
 

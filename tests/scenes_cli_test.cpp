@@ -229,7 +229,7 @@ TEST(CliStats, JsonCarriesTheConfiguration) {
   EXPECT_EQ(j.at("adaptive_threshold"), 9);
   EXPECT_EQ(j.at("shading"), "forward");
   const nlohmann::json& p = j.at("params");
-  EXPECT_EQ(p.at("cube-size"), 32);
+  EXPECT_EQ(p.at("env.cube_size"), 32);  // a key, given by its shorthand --cube-size
   EXPECT_EQ(p.at("fast-pow"), true);
   EXPECT_EQ(p.at("fast-rsqrt"), false);
   EXPECT_EQ(p.at("filter"), "trilinear");
@@ -239,7 +239,7 @@ TEST(CliStats, JsonCarriesTheConfiguration) {
   std::set<std::string> expected;
   auto config = scenes::scene_type("env").config();
   const scenes::ParamList list = config->params();
-  for (const scenes::Param& q : list.params()) expected.insert(q.name);
+  for (const scenes::Param& q : list.params()) expected.insert(q.key.empty() ? q.name : q.key);
   EXPECT_EQ(names, expected);
   for (const char* key : {"version", "commit", "simd_arch", "isa"})
     EXPECT_TRUE(j.at(key).is_string() && !j.at(key).get<std::string>().empty()) << key;

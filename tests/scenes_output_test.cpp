@@ -396,8 +396,8 @@ TEST_F(BadInput, Threads) {
 }
 
 TEST_F(BadInput, Sizes) {
-  expect_rejected("--scene env --cube-size 16384", "--cube-size must be in 1..4096, not 16384");
-  expect_dump_rejected("--cube-size 0", "--cube-size must be in 1..4096, not 0");
+  expect_rejected("--scene env --cube-size 16384", "env.cube_size (--cube-size) must be in 1..4096, not 16384");
+  expect_dump_rejected("--cube-size 0", "env.cube_size (--cube-size) must be in 1..4096, not 0");
   const std::string m = expect_dump_rejected("--texture-size 0", "--texture-size must be in 16..4096, not 0");
   EXPECT_EQ(m.find("make_brick"), std::string::npos) << m;
   expect_rejected("--scene bump --texture-size 0", "--texture-size must be in 16..4096, not 0");
@@ -416,7 +416,8 @@ TEST_F(BadInput, CorruptAndNonFiniteTextures) {
 }
 
 TEST_F(BadInput, SkyDirectories) {
-  expect_rejected("--scene env --sky " + path("nosuch"), "--sky '" + path("nosuch") + "': directory does not exist");
+  expect_rejected("--scene env --sky " + path("nosuch"),
+                  "env.sky (--sky) '" + path("nosuch") + "': directory does not exist");
   expect_rejected("--scene env --sky " + path("full.png"), "not a directory");
   expect_rejected("--scene env --sky " + path("sky_dup"),
                   "two files for face px, '" + path("sky_dup/px.png") + "' and '" + path("sky_dup/px.tif") + "'");

@@ -25,11 +25,15 @@ TEST(SceneRegistry, EveryParameterIsNamedOnceAndHasHelp) {
   for (const auto& t : scenes::scene_types()) {
     const auto config = t.config();
     const scenes::ParamList list = config->params();
-    std::set<std::string> seen;
+    std::set<std::string> names, keys;
     for (const scenes::Param& p : list.params()) {
-      EXPECT_TRUE(seen.insert(p.name).second) << t.name << ": --" << p.name << " twice";
-      EXPECT_FALSE(p.help.empty()) << t.name << ": --" << p.name;
-      EXPECT_EQ(p.name.find_first_of(" =_"), std::string::npos) << p.name;
+      EXPECT_FALSE(p.key.empty() && p.name.empty()) << t.name << ": a parameter with neither key nor option";
+      if (!p.name.empty()) EXPECT_TRUE(names.insert(p.name).second) << t.name << ": --" << p.name << " twice";
+      if (!p.key.empty()) EXPECT_TRUE(keys.insert(p.key).second) << t.name << ": " << p.key << " twice";
+      EXPECT_FALSE(p.help.empty()) << t.name << ": " << p.label();
+      EXPECT_EQ(p.name.find_first_of(" =_."), std::string::npos) << p.name;
+      // keys: lower_snake words joined by '.'
+      EXPECT_EQ(p.key.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_."), std::string::npos) << p.key;
     }
   }
 }

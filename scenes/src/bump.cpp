@@ -1,5 +1,6 @@
-// Scene "bump": three planes side by side, texture mapping, normal mapping and
-// parallax mapping of one brick wall (docs/scenes.md, Scene "bump").
+// Scenes "bump", "texture", "normal", "parallax": texture mapping, normal mapping and
+// parallax mapping of one brick wall, on three planes side by side or each alone
+// (docs/scenes.md, Scene "bump").
 #include "scenes/bump.h"
 
 #include <algorithm>
@@ -19,9 +20,19 @@ namespace scenes {
 
 namespace {
 
+// bounds of the material values: beyond them nothing useful is left to see, and the
+// products stay far from float overflow
+constexpr float kMaxFactor = 1e3f, kMaxShininess = 1e4f, kMaxParallax = 1e3f;
+
 class BumpScene final : public Scene {
  public:
-  explicit BumpScene(const BumpOptions& o) : helpers_(o.helpers), line_aa_(o.line_aa) {
+  explicit BumpScene(const BumpOptions& o)
+      : layout_(o.layout),
+        helpers_(o.helpers),
+        line_aa_(o.line_aa),
+        camera_(o.camera),
+        clear_(o.clear_values()),
+        rotation_speed_(o.rotation_speed) {
     // Textures: procedural bricks, each replaceable by an image file.
     textures::BrickTextures bricks = textures::make_brick_textures(o.texture_size);
     albedo_ = o.albedo.empty() ? std::move(bricks.albedo) : textures::load_texture2d(o.albedo);
@@ -35,40 +46,78 @@ class BumpScene final : public Scene {
     uniforms_.albedo = &albedo_;
     uniforms_.normal_map = &normal_;
     uniforms_.height_map = &height_;
+    uniforms_.light_position = o.light_position;
+    uniforms_.ambient = o.ambient;
+    uniforms_.diffuse = o.diffuse;
+    uniforms_.specular = o.specular;
+    uniforms_.shininess = o.shininess;
+    uniforms_.parallax_scale = o.parallax_scale;
+    uniforms_.parallax_bias = o.parallax_bias;
 
     const MeshData plane = plane_geometry(15.f, 15.f, 100, 100);
     vertices_ = interleave(plane);
     indices_ = plane.indices;
-    camera_.position = {0.f, 0.f, 40.f};
-    camera_.target = {0.f, 0.f, 0.f};
     uniforms_.camera_position = camera_.position;
   }
-  std::string name() const override { return "bump"; }
+  std::string name() const override {
+    switch (layout_) {
+      case BumpLayout::kTexture:
+        return "texture";
+      case BumpLayout::kNormal:
+        return "normal";
+      case BumpLayout::kParallax:
+        return "parallax";
+      default:
+        return "bump";
+    }
+  }
   const Camera& camera() const override { return camera_; }
 
  protected:
-  void draw_frame(raster::Renderer& r, raster::Frame& f, const raster::RenderTarget& target, double) override {
+  void draw_frame(raster::Renderer& r, raster::Frame& f, const raster::RenderTarget& target, double t) override {
     const glm::mat4 vp = jittered(camera_.proj(float(target.width) / float(target.height)), target) * camera_.view();
-    f.begin(target, clear_values(), settings_.frame);
-    // Left to right: texture mapping, normal mapping, parallax mapping (static scene).
+    f.begin(target, clear_, settings_.frame);
     shading::BumpUniforms u = uniforms_;
     u.view_proj = vp;
-    u.model = model_matrix(glm::vec3(-20.f, 0.f, 0.f), glm::vec3(0.f));
-    u.normal_matrix = normal_matrix(u.model);
-    f.draw(r, shading::TextureMapProgram{u}, std::span(vertices_), std::span(indices_));
-    u.model = model_matrix(glm::vec3(0.f, 0.f, 0.f), glm::vec3(0.f));
-    u.normal_matrix = normal_matrix(u.model);
-    f.draw(r, shading::NormalMapProgram{u}, std::span(vertices_), std::span(indices_));
-    u.model = model_matrix(glm::vec3(20.f, 0.f, 0.f), glm::vec3(0.f));
-    u.normal_matrix = normal_matrix(u.model);
-    f.draw(r, shading::ParallaxProgram{u}, std::span(vertices_), std::span(indices_));
+    const glm::vec3 angles = rotation_angles(rotation_speed_, t);
+    const auto place = [&](float x) {
+      u.model = model_matrix(glm::vec3(x, 0.f, 0.f), angles);
+      u.normal_matrix = normal_matrix(u.model);
+    };
+    const auto draw = [&](const auto& program) { f.draw(r, program, std::span(vertices_), std::span(indices_)); };
+    switch (layout_) {
+      case BumpLayout::kThreePlanes:
+        // left to right: texture mapping, normal mapping, parallax mapping
+        place(-20.f);
+        draw(shading::TextureMapProgram{u});
+        place(0.f);
+        draw(shading::NormalMapProgram{u});
+        place(20.f);
+        draw(shading::ParallaxProgram{u});
+        break;
+      case BumpLayout::kTexture:
+        place(0.f);
+        draw(shading::TextureMapProgram{u});
+        break;
+      case BumpLayout::kNormal:
+        place(0.f);
+        draw(shading::NormalMapProgram{u});
+        break;
+      case BumpLayout::kParallax:
+        place(0.f);
+        draw(shading::ParallaxProgram{u});
+        break;
+    }
     if (helpers_) helper_layer_.draw(r, f, vp, line_aa_);
   }
 
  private:
+  BumpLayout layout_;
   bool helpers_;
   bool line_aa_;
   Camera camera_;
+  raster::ClearValues clear_;
+  glm::vec3 rotation_speed_;
   textures::Texture2D albedo_, normal_, height_;
   shading::BumpUniforms uniforms_;
   std::vector<shading::MeshVertex> vertices_;
@@ -80,19 +129,38 @@ class BumpScene final : public Scene {
 
 std::unique_ptr<Scene> make_bump_scene(const BumpOptions& o) { return std::make_unique<BumpScene>(o); }
 
+BumpOptions::BumpOptions(BumpLayout l) : layout(l) {
+  camera.position = {0.f, 0.f, l == BumpLayout::kThreePlanes ? 40.f : 12.f};
+}
+
 void BumpOptions::describe(ParamList& p) {
   CommonOptions::describe(p);
   TextureOptions::describe(p);
-  p.value("albedo", albedo, "Albedo image file (replaces the procedural bricks)");
-  p.value("normal-map", normal_map, "Tangent-space normal map image file");
-  p.value("height-map", height_map, "Height map image file (grey)");
+  p.key("bump.light_position", light_position, "Point light position (world)");
+  p.key("bump.ambient", ambient, "Ambient factor, >= 0");
+  p.key("bump.diffuse", diffuse, "Diffuse RGB, each >= 0");
+  p.key("bump.specular", specular, "Specular RGB, each >= 0");
+  p.key("bump.shininess", shininess, "Specular exponent, > 0");
+  p.key("bump.parallax_scale", parallax_scale, "Parallax: uv' = uv + (h * scale + bias) * E.xy");
+  p.key("bump.parallax_bias", parallax_bias, "Parallax bias (see bump.parallax_scale)");
+  p.key("bump.albedo", albedo, "Albedo image file (replaces the procedural bricks)").option("albedo");
+  p.key("bump.normal_map", normal_map, "Tangent-space normal map image file").option("normal-map");
+  p.key("bump.height_map", height_map, "Height map image file (grey)").option("height-map");
 }
 
 void BumpOptions::validate() const {
+  CommonOptions::validate();
   TextureOptions::validate();
-  check_input_file("--albedo", albedo);
-  check_input_file("--normal-map", normal_map);
-  check_input_file("--height-map", height_map);
+  check_finite_vec("bump.light_position", light_position);
+  check_closed_range("bump.ambient", ambient, 0.f, kMaxFactor);
+  for (int c = 0; c < 3; ++c) check_closed_range("bump.diffuse", diffuse[c], 0.f, kMaxFactor);
+  for (int c = 0; c < 3; ++c) check_closed_range("bump.specular", specular[c], 0.f, kMaxFactor);
+  check_open_range("bump.shininess", shininess, 0.f, kMaxShininess);
+  check_closed_range("bump.parallax_scale", parallax_scale, -kMaxParallax, kMaxParallax);
+  check_closed_range("bump.parallax_bias", parallax_bias, -kMaxParallax, kMaxParallax);
+  check_input_file("bump.albedo (--albedo)", albedo);
+  check_input_file("bump.normal_map (--normal-map)", normal_map);
+  check_input_file("bump.height_map (--height-map)", height_map);
 }
 
 void bump_textures(const BumpOptions& o, std::vector<TextureImage>& out) {
@@ -110,9 +178,29 @@ void bump_textures(const BumpOptions& o, std::vector<TextureImage>& out) {
   add("height.png", o.height_map.empty() ? b.height : textures::load_texture2d(o.height_map));
 }
 
+namespace {
+SceneType bump_type(const char* name, const char* description, BumpLayout layout) {
+  return {name, description, [layout] {
+            auto c = std::make_unique<ConfigOf<BumpOptions>>(make_bump_scene, bump_textures);
+            c->options = BumpOptions(layout);
+            return c;
+          }};
+}
+}  // namespace
+
 SceneType bump_scene_type() {
-  return {"bump", "texture, normal and parallax mapping of a brick wall on three planes",
-          [] { return std::make_unique<ConfigOf<BumpOptions>>(make_bump_scene, bump_textures); }};
+  return bump_type("bump", "texture, normal and parallax mapping of a brick wall on three planes",
+                   BumpLayout::kThreePlanes);
+}
+SceneType texture_scene_type() {
+  return bump_type("texture", "texture mapping of the brick wall, one plane filling the frame", BumpLayout::kTexture);
+}
+SceneType normal_scene_type() {
+  return bump_type("normal", "normal mapping (tangent-space, Blinn-Phong) of the brick wall, one plane",
+                   BumpLayout::kNormal);
+}
+SceneType parallax_scene_type() {
+  return bump_type("parallax", "parallax mapping of the brick wall, one plane", BumpLayout::kParallax);
 }
 
 }  // namespace scenes

@@ -24,9 +24,9 @@ raster::CullMode cube_pass_cull(raster::CullMode main_pass) {
 }
 
 void render_cube_pass(raster::Renderer& r, textures::CubeMap& cube, std::array<raster::Frame, 6>& frames,
-                      glm::vec3 centre, uint32_t face_mask, int last_level, const raster::FrameOptions& options,
-                      bool face_backgrounds, const std::function<void(const CubeFacePass&)>& draw,
-                      const std::function<void()>& alongside) {
+                      glm::vec3 centre, uint32_t face_mask, int last_level, const raster::ClearValues& clear,
+                      const raster::FrameOptions& options, bool face_backgrounds,
+                      const std::function<void(const CubeFacePass&)>& draw, const std::function<void()>& alongside) {
   const int n = cube.size(0);
   const glm::mat4 proj = cube_face_proj(kCubeNear, kCubeFar);
   std::array<raster::Frame*, 6> active{};
@@ -40,8 +40,7 @@ void render_cube_pass(raster::Renderer& r, textures::CubeMap& cube, std::array<r
     raster::Frame& fr = *active[k];
     raster::FrameOptions o = options;
     if (face_backgrounds) o.background = cube.face_texels(f, 0), o.background_stride = cube.row_stride(0);
-    fr.begin(raster::RenderTarget{n, n, cube.face_texels(f, 0), nullptr, nullptr, cube.row_stride(0)}, clear_values(),
-             o);
+    fr.begin(raster::RenderTarget{n, n, cube.face_texels(f, 0), nullptr, nullptr, cube.row_stride(0)}, clear, o);
     draw(CubeFacePass{f, proj * cube_face_view(f, centre), centre, fr});
   };
   // TSan cannot see oneTBB's synchronization: these edges made visible (raster/tsan.h)

@@ -35,6 +35,7 @@ namespace scenes {
 
 namespace {
 constexpr float kSkyHalf = 500.f;  // BoxGeometry(1000, 1000, 1000) at the origin
+constexpr float kMaxOrbit = 1e4f;  // env.orbit_radius: far beyond the sky box, well within float
 }  // namespace
 
 namespace {
@@ -42,7 +43,8 @@ namespace {
 constexpr uint32_t kMagenta = 0xFFFF00FFu;
 constexpr glm::vec3 kKnotOffset(15.f, 0.f, 0.f), kCylinderOffset(-15.f, -5.f, 0.f);
 
-glm::vec3 sphere_centre(double t) { return {float(25.0 * std::sin(t / 2)), 5.f, float(25.0 * std::cos(t / 2))}; }
+/// The sphere's centre at time t on its orbit of radius r (25 by default).
+glm::vec3 sphere_centre(double t, double r) { return {float(r * std::sin(t / 2)), 5.f, float(r * std::cos(t / 2))}; }
 
 /// False only if the sphere (centre, radius) lies entirely outside one plane of the
 /// view frustum of view_proj (planes from the rows of the matrix, normalized).
@@ -82,7 +84,14 @@ class EnvScene final : public Scene {
         specular_pow_(o.fast_pow ? shading::SpecularPow::kSquaring : shading::SpecularPow::kExact),
         adaptive_(o.adaptive_cube),
         fast_rsqrt_(o.fast_rsqrt),
-        skips_(o.skips) {
+        skips_(o.skips),
+        camera_(o.camera),
+        clear_(o.clear_values()),
+        rotation_speed_(o.rotation_speed),
+        orbit_radius_(o.orbit_radius),
+        light_direction_(glm::normalize(o.light_direction)),
+        base_color_(o.base_color),
+        mix_(o.mix) {
     sampler_.fast_log2 = o.fast_log2;
     if (o.cube_size < 1 || o.cube_size > textures::kMaxTextureSize)
       throw std::runtime_error("env: cube_size " + std::to_string(o.cube_size) + " is out of range (1.." +
@@ -117,8 +126,6 @@ class EnvScene final : public Scene {
     }
     objects_extent_ = std::max(max_abs_coordinate(knot_.vertices, kKnotOffset),
                                max_abs_coordinate(cylinder_.vertices, kCylinderOffset));
-    camera_.position = {-10.f, 20.f, 30.f};
-    camera_.target = {0.f, 0.f, 0.f};
   }
 
   std::string name() const override { return "env"; }
@@ -129,13 +136,19 @@ class EnvScene final : public Scene {
  protected:
   void draw_frame(raster::Renderer& r, raster::Frame& f, const raster::RenderTarget& target, double t) override {
     const glm::mat4 vp = jittered(camera_.proj(float(target.width) / float(target.height)), target) * camera_.view();
-    const glm::vec3 centre = sphere_centre(t);
-    const glm::mat4 sphere_model = glm::translate(glm::mat4(1.f), centre);
+    const glm::vec3 centre = sphere_centre(t, orbit_radius_);
+    // (a turning sphere shows no change; a user's mesh in its place does)
+    const glm::mat4 sphere_model = rotation_speed_ == glm::vec3(0.f)
+                                       ? glm::translate(glm::mat4(1.f), centre)
+                                       : model_matrix(centre, rotation_angles(rotation_speed_, t));
     shading::EnvProgram env;
     env.model = sphere_model;
     env.normal_matrix = normal_matrix(sphere_model);
     env.view_proj = vp;
     env.camera_position = camera_.position;
+    env.light_direction = light_direction_;
+    env.base_color = base_color_;
+    env.mix_ratio = mix_;
     env.env_map = &cube_;
     env.sampler = sampler_;
 
@@ -150,12 +163,12 @@ class EnvScene final : public Scene {
     // sample batches, records float colours, for which the sky is drawn)
     const bool sky_from_cache = reuse_sky_ok(target, centre);
     const bool sky_rendered =
-        sky_from_cache && sky_cache_.update(r, vp, target, settings_.frame,
+        sky_from_cache && sky_cache_.update(r, vp, target, settings_.frame, clear_,
                                             [&](raster::Frame& sky) { draw_sky(r, sky, vp, false, 0x3F); });
     raster::FrameOptions main_options = settings_.frame;
     if (sky_from_cache) main_options.background = sky_cache_.texels();
     const auto main_view = [&] {
-      f.begin(target, clear_values(), main_options);
+      f.begin(target, clear_, main_options);
       f.draw(r, env, std::span(sphere_.vertices), std::span(sphere_.indices));
       draw_world(r, f, vp, camera_.position, false, sky_from_cache ? 0u : 0x3Fu);
     };
@@ -183,7 +196,7 @@ class EnvScene final : public Scene {
       cube_options.reference = settings_.frame.reference;
       const bool resample = resample_sky_ok(centre);
       render_cube_pass(
-          r, *cube, cube_frames_, centre, face_mask, last_level, cube_options, resample,
+          r, *cube, cube_frames_, centre, face_mask, last_level, clear_, cube_options, resample,
           [&](const CubeFacePass& p) {
             if (resample) resample_sky_face(*cube, p.face, centre);
             draw_world(r, p.frame, p.view_proj, p.eye, true, resample ? 0x3Fu & ~(1u << p.face) : 0x3Fu);
@@ -309,6 +322,7 @@ class EnvScene final : public Scene {
     shading::PhongProgram phong;
     phong.view_proj = vp;
     phong.eye = eye;
+    phong.light_direction = light_direction_;
     phong.model = glm::translate(glm::mat4(1.f), kKnotOffset);
     phong.normal_matrix = normal_matrix(phong.model);
     phong.colour = colour_from_hex(0xFF0000);
@@ -388,6 +402,11 @@ class EnvScene final : public Scene {
   EnvSkips skips_{};
   EnvFrameStats stats_{};
   Camera camera_;
+  raster::ClearValues clear_;
+  glm::vec3 rotation_speed_;  ///< of the sphere (CommonOptions::rotation_speed)
+  double orbit_radius_;
+  glm::vec3 light_direction_, base_color_;
+  float mix_;
   Mesh sphere_, knot_, cylinder_, box_;
   float objects_extent_ = 0.f;  ///< largest |coordinate| of the knot's and cylinder's vertices (world)
   HelperLayer helper_layer_;
@@ -419,8 +438,14 @@ EnvFrameStats env_frame_stats(const Scene& s) { return as_env(const_cast<Scene&>
 void EnvOptions::describe(ParamList& p) {
   CommonOptions::describe(p);
   TextureOptions::describe(p);
-  p.value("sky", sky_dir, "Directory with six sky faces px, nx, py, ny, pz, nz (any format)");
-  p.value("cube-size", cube_size, "Size of the reflection cube map faces (1.." + std::to_string(kMaxCubeSize) + ")");
+  p.key("env.mix", mix, "Mix ratio: colour = mix(reflection, base_color * lambert, mix), in 0..1");
+  p.key("env.base_color", base_color, "Base RGB of the sphere, in 0..1");
+  p.key("env.light_direction", light_direction, "Direction towards the light (normalized)");
+  p.key("env.orbit_radius", orbit_radius,
+        "Radius of the sphere's orbit about the y axis, 0.." + number_text(kMaxOrbit));
+  p.key("env.cube_size", cube_size, "Size of the reflection cube map faces (1.." + std::to_string(kMaxCubeSize) + ")")
+      .option("cube-size");
+  p.key("env.sky", sky_dir, "Directory with six sky faces px, nx, py, ny, pz, nz (any format)").option("sky");
   p.flag("adaptive-cube", adaptive_cube,
          "Render the cube faces at cube-size >> L, L the finest mip level the visible sphere samples (a feedback "
          "pass per frame); changes the image (quality knob)");
@@ -434,10 +459,17 @@ void EnvOptions::describe(ParamList& p) {
          false);
 }
 
+EnvOptions::EnvOptions() { camera.position = {-10.f, 20.f, 30.f}; }
+
 void EnvOptions::validate() const {
+  CommonOptions::validate();
   TextureOptions::validate();
-  check_range("--cube-size", cube_size, 1, kMaxCubeSize);
-  check_input_dir("--sky", sky_dir);
+  check_unit("env.mix", mix);
+  for (int c = 0; c < 3; ++c) check_unit("env.base_color", base_color[c]);
+  check_direction("env.light_direction", light_direction);
+  check_closed_range("env.orbit_radius", orbit_radius, 0.f, kMaxOrbit);
+  check_range("env.cube_size (--cube-size)", cube_size, 1, kMaxCubeSize);
+  check_input_dir("env.sky (--sky)", sky_dir);
 }
 
 void env_textures(const EnvOptions& o, std::vector<TextureImage>& out) {

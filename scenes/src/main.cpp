@@ -53,6 +53,10 @@ struct Options {
   int adaptive_threshold = 4;
   std::string dump_textures;
   bool exr_window_depth = false;
+  bool scene_given = false;  // --scene given (else the scene file's or the default)
+  std::string scene_file;
+  std::vector<std::string> sets;  // --set KEY=VALUE
+  bool print_scene = false;
 };
 
 /// The scene parameters of the command line: one option per parameter name over all
@@ -65,6 +69,7 @@ class SceneParams {
     for (size_t k = 0; k < configs_.size(); ++k) {
       const scenes::ParamList list = configs_[k]->params();
       for (const scenes::Param& p : list.params()) {
+        if (p.name.empty()) continue;  // a key without a shorthand: --set and --scene-file only
         Entry* e = find(p.name);
         if (!e) {
           entries_.push_back({p.name, p, {}, nullptr, "", 0, false});
@@ -97,10 +102,19 @@ class SceneParams {
     }
   }
 
-  /// The options of scene `name` with the given parameters; throws for a parameter
-  /// the scene does not have.
+  /// The scene document of --scene-file (null: none) and the --set KEY=VALUE list.
+  void set_overrides(nlohmann::json document, std::string document_path, std::vector<std::string> sets) {
+    document_ = std::move(document);
+    document_path_ = std::move(document_path);
+    sets_ = std::move(sets);
+  }
+
+  /// The options of scene `name`: its defaults, then the scene file, then the
+  /// command-line shorthands, then --set. Throws for a parameter or key the scene does
+  /// not have, or a value of the wrong type.
   scenes::SceneConfig& config(const std::string& name) {
     scenes::SceneConfig& c = *configs_[index(name)];
+    if (!document_.is_null()) scenes::apply_scene_document(c, document_, "--scene-file '" + document_path_ + "'");
     const scenes::ParamList list = c.params();
     for (const Entry& e : entries_) {
       if (e.option->count() == 0) continue;
@@ -112,6 +126,14 @@ class SceneParams {
       }
       apply(e, *p);
     }
+    for (const std::string& s : sets_) {
+      const auto [key, value] = split_set(s);
+      const scenes::Param* p = list.find_key(key);
+      if (!p)
+        throw std::runtime_error("--set " + key + ": --scene " + name +
+                                 " has no such key (--print-scene lists its keys and values)");
+      p->from_text(value);
+    }
     return c;
   }
 
@@ -122,17 +144,36 @@ class SceneParams {
     return false;
   }
 
-  /// Every scene's options with those of the given parameters it has (--dump-textures).
+  /// Every scene's options with those of the given parameters and --set keys it has
+  /// (--dump-textures); a key no scene has is an error.
   std::vector<const scenes::SceneConfig*> all_configs() {
     std::vector<const scenes::SceneConfig*> out;
+    std::vector<bool> used(sets_.size(), false);
     for (auto& c : configs_) {
       const scenes::ParamList list = c->params();
       for (const Entry& e : entries_)
         if (e.option->count() > 0)
           if (const scenes::Param* p = list.find(e.name)) apply(e, *p);
+      for (size_t k = 0; k < sets_.size(); ++k) {
+        const auto [key, value] = split_set(sets_[k]);
+        if (const scenes::Param* p = list.find_key(key)) {
+          p->from_text(value);
+          used[k] = true;
+        }
+      }
       out.push_back(c.get());
     }
+    for (size_t k = 0; k < sets_.size(); ++k)
+      if (!used[k]) throw std::runtime_error("--set " + split_set(sets_[k]).first + ": no scene has such a key");
     return out;
+  }
+
+  /// KEY and VALUE of "KEY=VALUE"; throws without '=' or without a key.
+  static std::pair<std::string, std::string> split_set(const std::string& s) {
+    const size_t eq = s.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw std::runtime_error("--set takes KEY=VALUE (e.g. camera.fov=60), not '" + s + "'");
+    return {s.substr(0, eq), s.substr(eq + 1)};
   }
 
  private:
@@ -166,7 +207,10 @@ class SceneParams {
       *std::get<std::string*>(p.field) = e.text;
   }
   std::vector<std::unique_ptr<scenes::SceneConfig>> configs_;
-  std::list<Entry> entries_;  // stable addresses: CLI11 keeps pointers to their values
+  std::list<Entry> entries_;
+  nlohmann::json document_;
+  std::string document_path_;
+  std::vector<std::string> sets_;  // stable addresses: CLI11 keeps pointers to their values
 };
 
 #define RR_STR2(x) #x
@@ -233,9 +277,37 @@ std::string range_text(const Options& o) {
   return t;
 }
 
-int run(const Options& o, SceneParams& params) {
+/// The scene --scene-file names, if any, and the document set on params; throws for
+/// a file that cannot be read, or a scene that contradicts --scene.
+void load_scene_file(Options& o, SceneParams& params) {
+  nlohmann::json doc;
+  if (!o.scene_file.empty()) {
+    doc = scenes::read_scene_file(o.scene_file);
+    if (const auto it = doc.find("scene"); it != doc.end()) {
+      if (!it->is_string())
+        throw std::runtime_error("--scene-file '" + o.scene_file + "': \"scene\" must be a scene name (a string)");
+      const std::string named = it->get<std::string>();
+      if (o.scene_given && named != o.scene)
+        throw std::runtime_error("--scene-file '" + o.scene_file + "' is for scene '" + named + "', not --scene " +
+                                 o.scene);
+      o.scene = named;
+    }
+  }
+  params.set_overrides(std::move(doc), o.scene_file, o.sets);
+}
+
+int run(Options& o, SceneParams& params) {
   const auto start = std::chrono::steady_clock::now();
   scenes::install_interrupt_cleanup();
+  load_scene_file(o, params);
+  if (o.print_scene) {
+    scenes::SceneConfig& config = params.config(o.scene);
+    config.validate();
+    std::printf("%s\n", scenes::scene_document(o.scene, config)
+                            .dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace)
+                            .c_str());
+    return 0;
+  }
   if (o.width < 1 || o.width > raster::kMaxImageSize || o.height < 1 || o.height > raster::kMaxImageSize)
     throw std::runtime_error("image size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
                              " is out of range (1.." + std::to_string(raster::kMaxImageSize) + " per side)");
@@ -344,15 +416,16 @@ int run(const Options& o, SceneParams& params) {
     j["adaptive"] = q.adaptive;
     j["adaptive_threshold"] = q.adaptive_threshold;
     j["shading"] = o.shading;
+    // the scene's keys with their values (as --print-scene), then its knobs by option name
     nlohmann::ordered_json scene_params = nlohmann::ordered_json::object();
     const scenes::ParamList list = config.params();
     for (const scenes::Param& p : list.params()) {
-      if (p.is_flag())
+      if (!p.key.empty())
+        scene_params[p.key] = p.to_json();
+      else if (p.is_flag())
         scene_params[p.name] = p.value_text() == "true";
-      else if (const auto* i = std::get_if<int*>(&p.field))
-        scene_params[p.name] = **i;
       else
-        scene_params[p.name] = p.value_text();
+        scene_params[p.name] = p.to_json();
     }
     j["params"] = std::move(scene_params);
     j["version"] = BuildInfo::version;
@@ -396,9 +469,16 @@ std::string inapplicable(const CLI::App& app, const SceneParams& params, const O
       if (n != "--compare" && n != "--quiet") return n + " does not apply to --compare";
     return "";
   }
+  if (given("--print-scene")) {
+    for (const std::string& n : names)
+      if (n != "--print-scene" && n != "--scene" && n != "--scene-file" && n != "--set" && n != "--quiet" &&
+          !params.is_param(n))
+        return n + " does not apply to --print-scene";
+    return "";
+  }
   if (given("--dump-textures")) {
     for (const std::string& n : names)
-      if (n != "--dump-textures" && n != "--quiet" && !params.is_param(n))
+      if (n != "--dump-textures" && n != "--quiet" && n != "--set" && !params.is_param(n))
         return n + " does not apply to --dump-textures";
     return "";
   }
@@ -419,6 +499,15 @@ int main(int argc, char** argv) {
   std::string scene_list;
   for (const auto& n : scenes::scene_names()) scene_list += (scene_list.empty() ? "" : ", ") + n;
   app.add_option("--scene", o.scene, "Scene to render: " + scene_list + " (see --list-scenes)")->capture_default_str();
+  app.add_option("--set", o.sets,
+                 "KEY=VALUE: set a scene parameter, VALUE JSON (a number, an array, a string; a path need not be "
+                 "quoted), e.g. --set camera.fov=60 --set 'toon.light=[1,2,1]'; repeatable, applied last "
+                 "(--print-scene lists the keys)");
+  app.add_option("--scene-file", o.scene_file,
+                 "Read scene parameters from a JSON document as --print-scene prints it (every key optional; "
+                 "\"scene\" names the scene); the command line applies on top");
+  app.add_flag("--print-scene", o.print_scene,
+               "Print the chosen scene's parameters (every key with its value) as one JSON document and exit");
   app.add_option("--width", o.width, "Image width in pixels (1.." + std::to_string(raster::kMaxImageSize) + ")")
       ->capture_default_str();
   app.add_option("--height", o.height, "Image height in pixels (1.." + std::to_string(raster::kMaxImageSize) + ")")
@@ -476,6 +565,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     o.spp_given = app.count("--spp") > 0;
+    o.scene_given = app.count("--scene") > 0;
     o.range = app.count("--frame-start") > 0 && app.count("--frame-end") > 0;
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

@@ -37,6 +37,10 @@ raster::ClearValues clear_values() {
   return cv;
 }
 
+glm::vec3 rotation_angles(const glm::vec3& speed, double t) {
+  return {float(double(speed.x) * t), float(double(speed.y) * t), float(double(speed.z) * t)};
+}
+
 namespace {
 void to_lines(const LineData& d, std::vector<shading::LineVertex>& v, std::vector<uint32_t>& idx) {
   for (size_t i = 0; i < d.positions.size(); ++i) {

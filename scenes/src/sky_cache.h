@@ -24,7 +24,8 @@ class SkyCache {
   /// frame recorded with the kept sky reads it when rendered: it must be rendered
   /// before the cache is updated with another key.
   bool update(raster::Renderer& r, const glm::mat4& vp, const raster::RenderTarget& target,
-              const raster::FrameOptions& options, const std::function<void(raster::Frame&)>& draw);
+              const raster::FrameOptions& options, const raster::ClearValues& clear,
+              const std::function<void(raster::Frame&)>& draw);
   /// The kept sky: width x height texels, rows packed.
   const uint32_t* texels() const { return texels_.data(); }
 

@@ -34,7 +34,7 @@ struct CubeFacePass {
 raster::CullMode cube_pass_cull(raster::CullMode main_pass);
 
 /// The cube pass: for each face f with bit f of face_mask set, frames[f] targets level 0
-/// of face f of cube, is cleared to clear_values(), drawn into by draw(pass) (the faces
+/// of face f of cube, is cleared to clear, drawn into by draw(pass) (the faces
 /// in parallel: draw must be safe to call concurrently for different faces) and
 /// rendered (with options; face_backgrounds: each face starts from what its level 0
 /// holds, filled by draw, as raster::FrameOptions::background), the faces as one parallel job; then mip levels
@@ -42,8 +42,9 @@ raster::CullMode cube_pass_cull(raster::CullMode main_pass);
 /// (optional) runs concurrently with the faces' draws and rendering (the main view's
 /// recording): it must touch neither the cube map nor the faces' frames.
 void render_cube_pass(raster::Renderer& r, textures::CubeMap& cube, std::array<raster::Frame, 6>& frames,
-                      glm::vec3 centre, uint32_t face_mask, int last_level, const raster::FrameOptions& options,
-                      bool face_backgrounds, const std::function<void(const CubeFacePass&)>& draw,
+                      glm::vec3 centre, uint32_t face_mask, int last_level, const raster::ClearValues& clear,
+                      const raster::FrameOptions& options, bool face_backgrounds,
+                      const std::function<void(const CubeFacePass&)>& draw,
                       const std::function<void()>& alongside = {});
 
 }  // namespace scenes

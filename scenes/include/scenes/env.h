@@ -67,6 +67,11 @@ struct EnvFrameStats {
 };
 
 struct EnvOptions : CommonOptions, TextureOptions {
+  EnvOptions();                                ///< camera at (-10, 20, 30)
+  float mix = 0.1f;                            ///< colour = mix(env, base_color * lambert, mix)
+  glm::vec3 base_color{0.5f};                  ///< of the sphere
+  glm::vec3 light_direction{1.f, -0.5f, 1.f};  ///< towards the light (normalized where used)
+  float orbit_radius = 25.f;                   ///< the sphere's orbit about the y axis
   std::string sky_dir;  ///< directory with px, nx, py, ny, pz, nz images (default: the procedural desert sky)
   int cube_size = 512;  ///< cube-map face size
   /// render the cube faces at cube_size >> L, L the finest mip level the visible

@@ -92,15 +92,33 @@ const SceneType& scene_type(std::string_view name);
 /// Scene parameters by name, values as text: {"cube-size", "128"}, {"no-helpers", ""}.
 using ParamValues = std::vector<std::pair<std::string, std::string>>;
 
-/// Sets the parameter `name` of c from text: a flag takes "" or "true" (set as the
-/// flag sets it) or "false"; an integer a whole number. Throws std::invalid_argument
-/// naming the parameter for a name c does not have or a value that does not parse.
+/// Sets the parameter of c with key or command-line name `name` from text: a key
+/// takes JSON (Param::from_text); a flag "" or "true" (set as the flag sets it) or
+/// "false"; an integer option a whole number. Throws std::invalid_argument naming the
+/// parameter for a name c does not have or a value that does not parse.
 void set_param(SceneConfig& c, const std::string& name, const std::string& text);
 
 /// The scene called name with its default options and `values` set on them; with
 /// skip_unknown, parameters the scene does not have are skipped instead of an error
 /// (one list of knobs for several scenes).
 std::unique_ptr<Scene> make_scene(std::string_view name, const ParamValues& values = {}, bool skip_unknown = false);
+
+/// The scene document (--print-scene): {"scene": name, then every keyed parameter of
+/// c in its order with its value}. Applied to the defaults of that scene
+/// (apply_scene_document) it gives the same options.
+nlohmann::ordered_json scene_document(const std::string& scene, SceneConfig& c);
+
+/// Sets the keys of a scene document on c: an object whose keys are c's keys
+/// ("camera.fov") or objects of them ({"camera": {"fov": 60}}), all optional; "scene"
+/// is the caller's. Every key is checked before any value is set. Throws
+/// std::invalid_argument naming `source`, the key and the value, for a key c does not
+/// have or a value of the wrong type.
+void apply_scene_document(SceneConfig& c, const nlohmann::json& doc, const std::string& source);
+
+/// Reads a scene document from a JSON file. Throws std::runtime_error naming the file
+/// for a missing or unreadable file, a JSON syntax error (with its byte offset) or a
+/// document that is not an object.
+nlohmann::json read_scene_file(const std::string& path);
 
 /// Writes the textures of the given scene configs to dir (created if needed) as PNG
 /// files: the union of their files (bump: albedo.png, normal.png, height.png; env:

@@ -19,12 +19,23 @@ namespace scenes {
 
 /// Options every scene has.
 struct CommonOptions {
-  bool helpers = true;  ///< draw the grid and axes helpers
+  Camera camera;  ///< the main view (each scene's options set its own default)
+  /// the background, RGBA in 0..1: 0xEEEEEE, alpha 1 (clear_values())
+  glm::vec4 clear_color{float(0xEE) / 255.f, float(0xEE) / 255.f, float(0xEE) / 255.f, 1.f};
+  bool helpers = true;   ///< draw the grid and axes helpers
+  std::string mesh;      ///< a mesh file replacing the scene's object; empty: the built-in object
+  bool mesh_fit = true;  ///< the mesh scaled and centred onto the replaced object's bounding sphere
+  /// Euler XYZ angles of the scene's object = rotation_speed * t (radians per second)
+  glm::vec3 rotation_speed{0.f};
   /// box-filtered helper lines in the main view (raster::DrawState::smooth_lines): what
   /// supersampled aliased lines converge to, at the cost of one sample (a quality knob)
   bool line_aa = false;
   bool fast_rsqrt = false;  ///< normalizations by lanes::rsqrt_fast
   void describe(ParamList& p);
+  /// Throws std::runtime_error naming the key, what is allowed and what was given.
+  void validate() const;
+  /// The frame's clear values: clear_color, depth 1.
+  raster::ClearValues clear_values() const;
 };
 
 /// Options of the scenes that sample textures (bump, env).
@@ -81,8 +92,12 @@ class Scene {
   raster::FrameCounters counters_;  ///< of the last record()
 };
 
-/// The clear colour of every scene, 0xEEEEEE with alpha 1.
+/// The default clear colour of the scenes, 0xEEEEEE with alpha 1 (CommonOptions::clear_color).
 raster::ClearValues clear_values();
+
+/// Euler angles at time t of an object turning at `speed` radians per second: each
+/// speed * t computed in double, then rounded to float.
+glm::vec3 rotation_angles(const glm::vec3& speed, double t);
 
 /// The axes and grid helpers, drawn as 1-pixel lines with depth test (grid first).
 class HelperLayer {

@@ -4,6 +4,7 @@
 // the allowed values and the value given.
 #pragma once
 
+#include <glm/vec3.hpp>
 #include <string>
 
 namespace scenes {
@@ -31,5 +32,18 @@ void check_range(const std::string& option, int value, int lo, int hi);
 void check_input_file(const std::string& option, const std::string& path);
 /// Checks an input directory option (empty: not given): it exists and is a directory.
 void check_input_dir(const std::string& option, const std::string& path);
+
+/// A float as the shortest text that reads back as the same float ("0.8").
+std::string number_text(float value);
+/// Checks lo < value < hi (NaN fails).
+void check_open_range(const std::string& key, float value, float lo, float hi);
+/// Checks lo <= value <= hi (NaN fails).
+void check_closed_range(const std::string& key, float value, float lo, float hi);
+/// Checks 0 <= value <= 1, a colour channel or a ratio.
+inline void check_unit(const std::string& key, float value) { check_closed_range(key, value, 0.f, 1.f); }
+/// Checks that every component is finite.
+void check_finite_vec(const std::string& key, const glm::vec3& v);
+/// Checks that v is finite and not zero (a direction).
+void check_direction(const std::string& key, const glm::vec3& v);
 
 }  // namespace scenes

@@ -1,6 +1,7 @@
 // toon.h: the toon shader of the "toon" scene (docs/scenes.md, Scene "toon").
 #pragma once
 
+#include <array>
 #include <glm/glm.hpp>
 
 #include "shading/vertex.h"
@@ -8,15 +9,27 @@
 
 namespace shading {
 
+/// The bands' boundaries and colours, defaults as docs/scenes.md, Scene "toon".
+struct ToonBands {
+  /// exclusive lower bounds of bands 0, 1, 2 on d = N.L, descending; below the last: band 3
+  glm::vec3 thresholds{0.8f, 0.6f, 0.3f};
+  /// RGBA of bands 0 (brightest) .. 3
+  std::array<glm::vec4, 4> colors{
+      {{0.8f, 0.8f, 1.0f, 1.f}, {0.3f, 0.3f, 0.6f, 1.f}, {0.2f, 0.2f, 0.4f, 1.f}, {0.1f, 0.1f, 0.2f, 1.f}}};
+};
+
 /// The four toon bands: d > 0.8, > 0.6, > 0.3 (exclusive lower bounds), else the
-/// darkest. NaN (a zero normal) falls through every test to the darkest band.
+/// darkest (the defaults of ToonBands). NaN (a zero normal) falls through every test
+/// to the darkest band.
 template <class F>
-lanes::Rgba<F> toon_band(F d) {
+lanes::Rgba<F> toon_band(F d, const ToonBands& bands = {}) {
   using lanes::select;
-  const auto m8 = d > F(0.8f), m6 = d > F(0.6f), m3 = d > F(0.3f);
-  const F rg = select(m8, F(0.8f), select(m6, F(0.3f), select(m3, F(0.2f), F(0.1f))));
-  const F b = select(m8, F(1.0f), select(m6, F(0.6f), select(m3, F(0.4f), F(0.2f))));
-  return {rg, rg, b, F(1.f)};
+  const auto m0 = d > F(bands.thresholds[0]), m1 = d > F(bands.thresholds[1]), m2 = d > F(bands.thresholds[2]);
+  const auto& c = bands.colors;
+  const auto pick = [&](int k) {
+    return select(m0, F(c[0][k]), select(m1, F(c[1][k]), select(m2, F(c[2][k]), F(c[3][k]))));
+  };
+  return {pick(0), pick(1), pick(2), pick(3)};
 }
 
 /// Vertex stage: world-space normal and clip position. Fragment stage: the band
@@ -29,6 +42,7 @@ struct ToonProgram {
   glm::mat4 mvp{1.f};            // view_proj * model
   glm::mat3 normal_matrix{1.f};  // inverse transpose of model's 3x3
   glm::vec3 light_direction = glm::normalize(glm::vec3(1.f, 1.f, 1.f));
+  ToonBands bands;
   bool fast_rsqrt = false;  ///< normalize with lanes::rsqrt_fast (--fast-rsqrt)
 
   void vertex(const Vertex& in, float clip[4], float* var) const {
@@ -42,7 +56,7 @@ struct ToonProgram {
   lanes::Rgba<F> fragment(const F* v, const F*, const F*) const {
     const lanes::Vec3<F> n = lanes::normalize(lanes::Vec3<F>(v[0], v[1], v[2]), fast_rsqrt);
     const F d = lanes::dot(n, lanes::Vec3<F>(F(light_direction.x), F(light_direction.y), F(light_direction.z)));
-    return toon_band(d);
+    return toon_band(d, bands);
   }
 };
 
