@@ -37,6 +37,11 @@ raster::ClearValues clear_values() {
   return cv;
 }
 
+glm::dvec3 rotation_angles(const glm::vec3& speed, double t) {
+  return {animation_angle(double(speed.x) * t), animation_angle(double(speed.y) * t),
+          animation_angle(double(speed.z) * t)};
+}
+
 namespace {
 void to_lines(const LineData& d, std::vector<shading::LineVertex>& v, std::vector<uint32_t>& idx) {
   for (size_t i = 0; i < d.positions.size(); ++i) {
