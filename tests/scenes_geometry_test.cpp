@@ -112,7 +112,7 @@ TEST(Plane, CountsIndicesAndLayout) {
   for (int k = 0; k < 12; ++k) EXPECT_EQ(s.indices[k], idx[k]) << k;
   for (std::size_t k = 0; k < s.positions.size(); ++k) {
     EXPECT_EQ(s.normals[k], glm::vec3(0, 0, 1));
-    EXPECT_EQ(s.tangents[k], glm::vec3(1, 0, 0));
+    EXPECT_EQ(s.tangents[k], glm::vec4(1, 0, 0, 1));
   }
   expect_outward_counter_clockwise(s);
 }

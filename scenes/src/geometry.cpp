@@ -87,7 +87,7 @@ MeshData plane_geometry(float width, float height, int width_segments, int heigh
       m.positions.push_back(to_f(x, -y, 0));
       m.normals.emplace_back(0, 0, 1);
       m.uvs.push_back(to_f(double(ix) / gx, 1 - double(iy) / gy));
-      m.tangents.emplace_back(1, 0, 0);
+      m.tangents.emplace_back(1, 0, 0, 1);
     }
   }
 

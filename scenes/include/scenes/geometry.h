@@ -10,18 +10,20 @@
 #include <cstdint>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 #include <vector>
 
 namespace scenes {
 
 /// An indexed triangle list. positions, normals and uvs have one entry per vertex;
 /// tangents are either empty or one per vertex; indices come in threes, one triangle
-/// each, counter-clockwise front faces.
+/// each, counter-clockwise front faces. A tangent is glTF's: xyz the direction of
+/// increasing u, w the handedness (+1 or -1), bitangent = w * cross(normal, tangent.xyz).
 struct MeshData {
   std::vector<glm::vec3> positions;
   std::vector<glm::vec3> normals;
   std::vector<glm::vec2> uvs;
-  std::vector<glm::vec3> tangents;  ///< may be empty (only the plane fills it)
+  std::vector<glm::vec4> tangents;  ///< may be empty (the plane and loaded meshes fill it)
   std::vector<uint32_t> indices;
 
   std::size_t vertex_count() const { return positions.size(); }
@@ -35,8 +37,8 @@ MeshData torus_geometry(float radius, float tube, int radial_segments, int tubul
 
 /// three.js PlaneGeometry(width, height, width_segments, height_segments): the XY plane
 /// facing +Z, centred at the origin; vertex rows from y = +h/2 (top) down to -h/2;
-/// uv = (ix / w_segs, 1 - iy / h_segs); normal +Z; tangents filled with +X (the
-/// direction of increasing u), bitangent +Y.
+/// uv = (ix / w_segs, 1 - iy / h_segs); normal +Z; tangents filled with (1, 0, 0, 1):
+/// +X (the direction of increasing u), handedness +1, so the bitangent is +Y.
 MeshData plane_geometry(float width, float height, int width_segments = 1, int height_segments = 1);
 
 /// three.js SphereGeometry(radius, width_segments, height_segments) with the default
