@@ -119,6 +119,10 @@ endforeach()
 set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_inc_ok}")
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)  # the JSON lines of raster-render --stats and bench_llvmpipe
+# mesh files (scenes/mesh_io.h): OBJ, glTF (tinygltf's header only), Draco-compressed glTF
+find_package(tinyobjloader REQUIRED)
+find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
+find_package(draco REQUIRED)
 
 add_subdirectory(raster)
 add_subdirectory(textures)

@@ -5,6 +5,7 @@ set -euo pipefail
 PKGS=(build-essential cmake ninja-build pkg-config
       libglm-dev libopenimageio-dev openimageio-tools libopenexr-dev libtbb-dev
       libcli11-dev nlohmann-json3-dev libxsimd-dev libgtest-dev libgmock-dev libbenchmark-dev
+      libtinyobjloader-dev libtinygltf-dev libdraco-dev
       libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
       parallel)
 missing=()

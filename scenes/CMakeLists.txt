@@ -3,7 +3,15 @@ file(GLOB SCENES_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 list(FILTER SCENES_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(scenes ${SCENES_SOURCES})
 shaderlab_library(scenes)
-target_link_libraries(scenes PUBLIC raster shading textures glm::glm TBB::tbb PRIVATE OpenImageIO::OpenImageIO)
+# mesh_io.cpp: OBJ (tinyobjloader), glTF (tinygltf's header compiled in, on
+# nlohmann_json: src/tinygltf_local.h says why not libtinygltf.so) and Draco decoding
+# (draco). Private, but a static scenes needs tinyobjloader and draco at the
+# consumer's link (the package config finds them again); the headers-only ones are
+# build-time only.
+target_include_directories(scenes SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIR})
+target_link_libraries(scenes PUBLIC raster shading textures glm::glm TBB::tbb
+                      PRIVATE OpenImageIO::OpenImageIO tinyobjloader::tinyobjloader draco::draco
+                              $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 
 add_executable(raster-render src/main.cpp)
 shaderlab_executable(raster-render INSTALL)

@@ -17,6 +17,8 @@ endif()
 if(TARGET test_scenes)
   target_link_libraries(test_scenes PRIVATE OpenImageIO::OpenImageIO)
   target_link_libraries(test_scenes PRIVATE metrics nlohmann_json::nlohmann_json)
+  # scenes_mesh_io_test.cpp makes a Draco-compressed .glb with Draco's encoder
+  target_link_libraries(test_scenes PRIVATE draco::draco)
   target_compile_definitions(test_scenes PRIVATE "RASTER_TEST_VERSION=\"${shaderlab_raster_VERSION}\"")
   add_dependencies(test_scenes raster-render)
 endif()
