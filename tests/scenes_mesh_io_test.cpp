@@ -3,13 +3,13 @@
 // strides, strips, sparse and normalized accessors, a Draco-compressed .glb made with
 // Draco's encoder), every bad file gives one line naming it, and the normal and
 // tangent generation match values computed by hand on small meshes.
+#include <draco/compression/encode.h>
+#include <draco/mesh/triangle_soup_mesh_builder.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstring>
-#include <draco/compression/encode.h>
-#include <draco/mesh/triangle_soup_mesh_builder.h>
 #include <filesystem>
 #include <fstream>
 #include <glm/geometric.hpp>
@@ -133,7 +133,8 @@ std::string triangle_gltf(const std::string& nodes, const std::string& uri, cons
          R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"},)"
          R"({"bufferView":1,"componentType":5126,"count":3,"type":"VEC3"},)"
          R"({"bufferView":2,"componentType":5123,"count":)" +
-         std::to_string(index_count) + R"(,"type":"SCALAR"}],)"
+         std::to_string(index_count) +
+         R"(,"type":"SCALAR"}],)"
          R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":36},)"
          R"({"buffer":0,"byteOffset":72,"byteLength":6}],)"
          R"("buffers":[{"byteLength":)" +
@@ -334,8 +335,8 @@ TEST(MeshObj, ComputedNormalsSmoothAcrossUvSeams) {
   EXPECT_FALSE(info.had_normals);
   ASSERT_EQ(m.vertex_count(), 6u);
   const float s = 1 / std::sqrt(2.f);
-  expect_near3(m.normals[0], {0, 1, 0});  // ridge, first triangle
-  expect_near3(m.normals[3], {0, 1, 0});  // ridge, second triangle (uv 0.5 0)
+  expect_near3(m.normals[0], {0, 1, 0});   // ridge, first triangle
+  expect_near3(m.normals[3], {0, 1, 0});   // ridge, second triangle (uv 0.5 0)
   expect_near3(m.normals[1], {-s, s, 0});  // eave vertex 3 only in the first
 
   // smoothing groups: different groups, or "s off" in a file that uses groups, are flat
@@ -392,7 +393,7 @@ TEST(MeshGltf, TorusRoundTripsExactlyInEveryContainer) {
   EXPECT_TRUE(fs::exists(dir.file("torus_ext.bin")));
   // the external buffer missing: one line naming it
   fs::remove(dir.file("torus_ext.bin"));
-  expect_error(dir.file("torus_ext.gltf"), "torus_ext.bin");
+  expect_error(dir.file("torus_ext.gltf"), "external buffer 'torus_ext.bin' not found");
 }
 
 TEST(MeshGltf, NodeTransformsApplied) {
@@ -425,7 +426,8 @@ TEST(MeshGltf, NodeTransformsApplied) {
   EXPECT_GT(glm::dot(c, m.normals[0]), 0.f);
 
   // the same mesh instanced by two nodes: both copies
-  m = load_mesh(dir.write("twice.gltf", triangle_gltf(R"([{"children":[1,2]},{"mesh":0},{"mesh":0,"translation":[0,0,5]}])", uri)));
+  m = load_mesh(dir.write("twice.gltf",
+                          triangle_gltf(R"([{"children":[1,2]},{"mesh":0},{"mesh":0,"translation":[0,0,5]}])", uri)));
   EXPECT_EQ(m.triangle_count(), 2u);
   EXPECT_EQ(m.positions[3], glm::vec3(0, 0, 5));
 }
@@ -482,7 +484,7 @@ TEST(MeshGltf, BadFilesOneLineEach) {
   const std::string node = R"([{"mesh":0}])";
   expect_error(dir.file("missing.glb"), "no such file");
   expect_error(dir.write("empty.gltf", ""), "empty file");
-  expect_error(dir.write("text.gltf", "this is not json"), "");
+  expect_error(dir.write("text.gltf", "this is not json"), "not glTF (invalid JSON: ");
   expect_error(dir.write("nomesh.gltf", R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[]}]})"), "no triangles");
   expect_error(dir.write("ext.gltf", triangle_gltf(node, uri, R"(,"extensionsRequired":["EXT_meshopt_compression"])")),
                "requires the glTF extension EXT_meshopt_compression");
@@ -494,18 +496,30 @@ TEST(MeshGltf, BadFilesOneLineEach) {
   std::memcpy(&nan[16], &q, 4);  // vertex 1, y
   expect_error(dir.write("nan.gltf", triangle_gltf(node, data_uri(nan))), "vertex 1 has a non-finite position");
   expect_error(dir.write("over.gltf", triangle_gltf(node, uri, "", 6)), "reads past the end of its buffer view");
-  expect_error(dir.write("points.gltf", [&] {
-    std::string j = triangle_gltf(node, uri);
-    j.replace(j.find(R"("indices":2)"), 11, R"("indices":2,"mode":0)");
-    return j;
-  }()),
+  expect_error(dir.write("points.gltf",
+                         [&] {
+                           std::string j = triangle_gltf(node, uri);
+                           j.replace(j.find(R"("indices":2)"), 11, R"("indices":2,"mode":0)");
+                           return j;
+                         }()),
                "mode POINTS, only triangles");
   // a .glb cut in half, and one whose BIN chunk is shorter than its buffer
   std::string glb_json = triangle_gltf(node, "");
   glb_json.erase(glb_json.find(R"(,"uri":"")"), 9);
   const std::string glb = make_glb(glb_json, bin);
   EXPECT_EQ(load_mesh(dir.write("ok.glb", glb)).triangle_count(), 1u);
-  expect_error(dir.write("cut.glb", glb.substr(0, glb.size() / 2)), "");
+  expect_error(dir.write("cut.glb", glb.substr(0, glb.size() / 2)), "truncated or invalid .glb");
+}
+
+TEST(MeshGltf, ImagesAreNotLoaded) {
+  // a missing external image and an undecodable embedded one do not fail the load
+  TempDir dir;
+  const std::string images = R"(,"images":[{"uri":"missing.png"},{"uri":"data:image/png;base64,AAAA"}],)"
+                             R"("textures":[{"source":0},{"source":1}],"materials":[{"pbrMetallicRoughness":)"
+                             R"({"baseColorTexture":{"index":0}}}])";
+  const MeshData m =
+      load_mesh(dir.write("img.gltf", triangle_gltf(R"([{"mesh":0}])", data_uri(triangle_bin()), images)));
+  EXPECT_EQ(m.triangle_count(), 1u);
 }
 
 TEST(MeshGltf, MoreThan2To31IndicesRejectedBeforeReading) {

@@ -10,6 +10,7 @@
 // line.
 #include "scenes/mesh_io.h"
 
+#include <draco/compression/decode.h>
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
@@ -18,7 +19,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <draco/compression/decode.h>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -28,12 +28,11 @@
 #include <glm/mat4x4.hpp>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
-
-#include <nlohmann/json.hpp>
 
 #include "mesh_normals.h"
 #include "tinygltf_local.h"
@@ -82,14 +81,13 @@ bool finite3(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.
 
 // What every loaded mesh must satisfy, whatever the format.
 void check_mesh(const MeshData& m, const std::string& path) {
-  if (m.indices.size() > kMaxIndices)
-    fail(path, "more than 2^31 indices (" + std::to_string(m.indices.size()) + ")");
+  if (m.indices.size() > kMaxIndices) fail(path, "more than 2^31 indices (" + std::to_string(m.indices.size()) + ")");
   if (m.triangle_count() == 0) fail(path, "no triangles (not a mesh?)");
   const std::size_t n = m.positions.size();
   for (std::size_t k = 0; k < m.indices.size(); ++k)
     if (m.indices[k] >= n)
-      fail(path, "index " + std::to_string(m.indices[k]) + " (at " + std::to_string(k) + ") out of range: " +
-                     std::to_string(n) + " vertices");
+      fail(path, "index " + std::to_string(m.indices[k]) + " (at " + std::to_string(k) +
+                     ") out of range: " + std::to_string(n) + " vertices");
   for (std::size_t v = 0; v < n; ++v) {
     if (!finite3(m.positions[v])) {
       char buf[128];
@@ -157,11 +155,11 @@ MeshData load_obj(const std::string& path, MeshLoadInfo& info) {
       for (unsigned c = 0; c < fv; ++c, ++corner) {
         const tinyobj::index_t& idx = sm.indices[corner];
         if (idx.vertex_index < 0 || idx.vertex_index >= nv)
-          fail(path, "face " + std::to_string(face_id + 1) + " refers to vertex " + std::to_string(idx.vertex_index + 1) +
-                         ", the file has " + std::to_string(nv));
+          fail(path, "face " + std::to_string(face_id + 1) + " refers to vertex " +
+                         std::to_string(idx.vertex_index + 1) + ", the file has " + std::to_string(nv));
         if (idx.normal_index >= nn)
-          fail(path, "face " + std::to_string(face_id + 1) + " refers to normal " + std::to_string(idx.normal_index + 1) +
-                         ", the file has " + std::to_string(nn));
+          fail(path, "face " + std::to_string(face_id + 1) + " refers to normal " +
+                         std::to_string(idx.normal_index + 1) + ", the file has " + std::to_string(nn));
         if (idx.texcoord_index >= nt)
           fail(path, "face " + std::to_string(face_id + 1) + " refers to texture coordinate " +
                          std::to_string(idx.texcoord_index + 1) + ", the file has " + std::to_string(nt));
@@ -180,7 +178,9 @@ MeshData load_obj(const std::string& path, MeshLoadInfo& info) {
         }
         m.indices.push_back(it->second);
       }
-      if (fv != 3) fail(path, "face " + std::to_string(face_id + 1) + " has " + std::to_string(fv) + " corners after triangulation");
+      if (fv != 3)
+        fail(path,
+             "face " + std::to_string(face_id + 1) + " has " + std::to_string(fv) + " corners after triangulation");
     }
   }
   info.had_normals = all_normals && !keys.empty();
@@ -209,21 +209,31 @@ bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, in
 
 const char* mode_name(int mode) {
   switch (mode) {
-    case TINYGLTF_MODE_POINTS: return "POINTS";
-    case TINYGLTF_MODE_LINE: return "LINES";
-    case TINYGLTF_MODE_LINE_LOOP: return "LINE_LOOP";
-    case TINYGLTF_MODE_LINE_STRIP: return "LINE_STRIP";
-    default: return "unknown";
+    case TINYGLTF_MODE_POINTS:
+      return "POINTS";
+    case TINYGLTF_MODE_LINE:
+      return "LINES";
+    case TINYGLTF_MODE_LINE_LOOP:
+      return "LINE_LOOP";
+    case TINYGLTF_MODE_LINE_STRIP:
+      return "LINE_STRIP";
+    default:
+      return "unknown";
   }
 }
 
 const char* type_name(int type) {
   switch (type) {
-    case TINYGLTF_TYPE_SCALAR: return "SCALAR";
-    case TINYGLTF_TYPE_VEC2: return "VEC2";
-    case TINYGLTF_TYPE_VEC3: return "VEC3";
-    case TINYGLTF_TYPE_VEC4: return "VEC4";
-    default: return "a matrix type";
+    case TINYGLTF_TYPE_SCALAR:
+      return "SCALAR";
+    case TINYGLTF_TYPE_VEC2:
+      return "VEC2";
+    case TINYGLTF_TYPE_VEC3:
+      return "VEC3";
+    case TINYGLTF_TYPE_VEC4:
+      return "VEC4";
+    default:
+      return "a matrix type";
   }
 }
 
@@ -231,13 +241,17 @@ const char* type_name(int type) {
 // to [0, 1] / [-1, 1] as the glTF specification says)
 bool read_component(const unsigned char* p, int component_type, bool normalized, float& out) {
   switch (component_type) {
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&out, p, 4); return true;
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+      std::memcpy(&out, p, 4);
+      return true;
     case TINYGLTF_COMPONENT_TYPE_BYTE: {
       const int8_t c = int8_t(p[0]);
       out = normalized ? std::max(float(c) / 127.f, -1.f) : float(c);
       return true;
     }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out = normalized ? float(p[0]) / 255.f : float(p[0]); return true;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      out = normalized ? float(p[0]) / 255.f : float(p[0]);
+      return true;
     case TINYGLTF_COMPONENT_TYPE_SHORT: {
       int16_t c;
       std::memcpy(&c, p, 2);
@@ -256,7 +270,8 @@ bool read_component(const unsigned char* p, int component_type, bool normalized,
       out = float(c);
       return !normalized;
     }
-    default: return false;
+    default:
+      return false;
   }
 }
 
@@ -287,7 +302,7 @@ class GltfReader {
     if (tinygltf::GetNumComponentsInType(uint32_t(acc.type)) != components)
       fail(path_, what + " accessor " + std::to_string(index) + " is " + type_name(acc.type) + ", expected " +
                       type_name(components == 1 ? TINYGLTF_TYPE_SCALAR : TINYGLTF_TYPE_VEC2 + components - 2));
-    std::vector<float> out(acc.count * components, 0.f);
+    std::vector<float> out;
     auto read = [&](const unsigned char* base, std::size_t stride, std::size_t element, float* dst) {
       for (int c = 0; c < components; ++c)
         if (!read_component(base + stride * element + c * component_size(acc, what), acc.componentType, acc.normalized,
@@ -299,9 +314,18 @@ class GltfReader {
     if (acc.bufferView >= 0) {
       std::size_t len = 0;
       const unsigned char* bytes = view_bytes(acc.bufferView, len, what + " accessor " + std::to_string(index));
-      const std::size_t stride = model_.bufferViews[acc.bufferView].byteStride ? model_.bufferViews[acc.bufferView].byteStride : elem;
+      const std::size_t stride =
+          model_.bufferViews[acc.bufferView].byteStride ? model_.bufferViews[acc.bufferView].byteStride : elem;
       check_range(acc.byteOffset, stride, acc.count, elem, len, what + " accessor " + std::to_string(index));
+      out.assign(acc.count * components, 0.f);  // (the count is bounded by the buffer's size now)
       for (std::size_t e = 0; e < acc.count; ++e) read(bytes + acc.byteOffset, stride, e, &out[e * components]);
+    }
+    if (acc.bufferView < 0) {
+      // zeros (then the sparse values), as many as the accessor says: within reason
+      if (acc.count > kMaxIndices)
+        fail(path_, what + " accessor " + std::to_string(index) + " has " + std::to_string(acc.count) +
+                        " elements without a buffer view (more than 2^31)");
+      out.assign(acc.count * components, 0.f);
     }
     if (acc.sparse.isSparse) {
       // the listed elements replace the base values (zeros without a buffer view)
@@ -331,7 +355,8 @@ class GltfReader {
     if (acc.bufferView < 0 || acc.sparse.isSparse)
       fail(path_, "indices accessor " + std::to_string(index) + " has no buffer view or is sparse (not supported)");
     // (index buffer views have no byteStride: the indices are packed)
-    return integers(acc.bufferView, acc.byteOffset, acc.componentType, acc.count, "indices accessor " + std::to_string(index));
+    return integers(acc.bufferView, acc.byteOffset, acc.componentType, acc.count,
+                    "indices accessor " + std::to_string(index));
   }
 
   const tinygltf::Accessor& accessor(int index, const std::string& what) const {
@@ -355,7 +380,8 @@ class GltfReader {
     const bool ok = offset <= len && elem <= len - offset &&
                     (count - 1) <= (len - offset - elem) / std::max<std::size_t>(stride, 1);
     if (!ok)
-      fail(path_, what + " (" + std::to_string(count) + " elements) reads past the end of its buffer view (truncated file?)");
+      fail(path_,
+           what + " (" + std::to_string(count) + " elements) reads past the end of its buffer view (truncated file?)");
   }
 
   std::vector<uint32_t> integers(int bv, std::size_t offset, int component_type, std::size_t count,
@@ -365,8 +391,8 @@ class GltfReader {
                      : component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT   ? 4
                                                                                 : 0;
     if (size == 0)
-      fail(path_, what + " has component type " + std::to_string(component_type) +
-                      ", expected unsigned byte, short or int");
+      fail(path_,
+           what + " has component type " + std::to_string(component_type) + ", expected unsigned byte, short or int");
     std::size_t len = 0;
     const unsigned char* bytes = view_bytes(bv, len, what);
     const std::size_t stride = std::size_t(size);
@@ -412,7 +438,8 @@ Primitive decode_draco(const tinygltf::Model& model, const tinygltf::Value& ext,
   if (!ext.IsObject() || !ext.Has("bufferView") || !ext.Get("bufferView").IsNumber())
     fail(path, "KHR_draco_mesh_compression without a bufferView");
   std::size_t len = 0;
-  const unsigned char* bytes = reader.view_bytes(ext.Get("bufferView").GetNumberAsInt(), len, "KHR_draco_mesh_compression");
+  const unsigned char* bytes =
+      reader.view_bytes(ext.Get("bufferView").GetNumberAsInt(), len, "KHR_draco_mesh_compression");
   draco::DecoderBuffer buffer;
   buffer.Init(reinterpret_cast<const char*>(bytes), len);
   draco::Decoder decoder;
@@ -428,12 +455,16 @@ Primitive decode_draco(const tinygltf::Model& model, const tinygltf::Value& ext,
   auto attribute = [&](const char* name, int components, std::vector<float>& out) {
     if (!attrs.IsObject() || !attrs.Has(name)) return false;
     const draco::PointAttribute* pa = mesh->GetAttributeByUniqueId(uint32_t(attrs.Get(name).GetNumberAsInt()));
-    if (!pa) fail(path, std::string("Draco attribute ") + name + " (id " + std::to_string(attrs.Get(name).GetNumberAsInt()) + ") not in the compressed mesh");
+    if (!pa)
+      fail(path, std::string("Draco attribute ") + name + " (id " + std::to_string(attrs.Get(name).GetNumberAsInt()) +
+                     ") not in the compressed mesh");
     if (pa->num_components() < components)
-      fail(path, std::string("Draco attribute ") + name + " has " + std::to_string(pa->num_components()) + " components, expected " + std::to_string(components));
+      fail(path, std::string("Draco attribute ") + name + " has " + std::to_string(pa->num_components()) +
+                     " components, expected " + std::to_string(components));
     out.assign(n * components, 0.f);
     for (std::size_t v = 0; v < n; ++v)
-      if (!pa->ConvertValue<float>(pa->mapped_index(draco::PointIndex(uint32_t(v))), int8_t(components), &out[v * components]))
+      if (!pa->ConvertValue<float>(pa->mapped_index(draco::PointIndex(uint32_t(v))), int8_t(components),
+                                   &out[v * components]))
         fail(path, std::string("Draco attribute ") + name + " cannot be converted to float");
     return true;
   };
@@ -463,7 +494,8 @@ class GltfLoader {
                         ", which is not supported (supported: KHR_draco_mesh_compression, KHR_mesh_quantization)");
     std::vector<int> roots;
     if (!model_.scenes.empty()) {
-      const int s = model_.defaultScene >= 0 && std::size_t(model_.defaultScene) < model_.scenes.size() ? model_.defaultScene : 0;
+      const int s =
+          model_.defaultScene >= 0 && std::size_t(model_.defaultScene) < model_.scenes.size() ? model_.defaultScene : 0;
       roots = model_.scenes[s].nodes;
     } else {
       // no scene: every node that is nobody's child
@@ -490,15 +522,18 @@ class GltfLoader {
   static glm::dmat4 local_matrix(const tinygltf::Node& nd) {
     if (nd.matrix.size() == 16) return glm::make_mat4(nd.matrix.data());  // column-major, as glm
     glm::dmat4 m(1);
-    if (nd.translation.size() == 3) m = glm::translate(m, glm::dvec3(nd.translation[0], nd.translation[1], nd.translation[2]));
-    if (nd.rotation.size() == 4) m = m * glm::mat4_cast(glm::dquat(nd.rotation[3], nd.rotation[0], nd.rotation[1], nd.rotation[2]));
+    if (nd.translation.size() == 3)
+      m = glm::translate(m, glm::dvec3(nd.translation[0], nd.translation[1], nd.translation[2]));
+    if (nd.rotation.size() == 4)
+      m = m * glm::mat4_cast(glm::dquat(nd.rotation[3], nd.rotation[0], nd.rotation[1], nd.rotation[2]));
     if (nd.scale.size() == 3) m = glm::scale(m, glm::dvec3(nd.scale[0], nd.scale[1], nd.scale[2]));
     return m;
   }
 
   void visit(int node, const glm::dmat4& parent, int depth) {
     if (node < 0 || std::size_t(node) >= model_.nodes.size())
-      fail(path_, "a scene refers to node " + std::to_string(node) + ", the file has " + std::to_string(model_.nodes.size()));
+      fail(path_,
+           "a scene refers to node " + std::to_string(node) + ", the file has " + std::to_string(model_.nodes.size()));
     // a tree has at most one level per node: deeper means a cycle
     if (std::size_t(depth) > model_.nodes.size()) fail(path_, "the node hierarchy has a cycle");
     const tinygltf::Node& nd = model_.nodes[node];
@@ -671,8 +706,23 @@ bool drop_draco_indices(std::string& json) {
       }
     }
   }
-  if (changed) json = j.dump();
-  return changed;
+  if (!changed) return false;
+  try {
+    json = j.dump();
+  } catch (const nlohmann::json::exception&) {
+    return false;  // (invalid UTF-8 in a string: tinygltf reports the file as it is)
+  }
+  return true;
+}
+
+// tinygltf's first line, with what it means for the three usual cases
+std::string explain_tinygltf_error(const std::string& line) {
+  const std::string not_found = "File not found : ";
+  if (line.rfind(not_found, 0) == 0)
+    return "external buffer '" + line.substr(not_found.size()) + "' not found (next to the .gltf)";
+  if (line.rfind("[json.exception", 0) == 0) return "not glTF (invalid JSON: " + line + ")";
+  if (line.rfind("Invalid glTF binary", 0) == 0) return "truncated or invalid .glb (" + line + ")";
+  return line;
 }
 
 uint32_t get_u32(const std::string& b, std::size_t at) {
@@ -721,7 +771,7 @@ MeshData load_gltf(const std::string& path, MeshLoadInfo& info) {
       binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
                                            unsigned(bytes.size()), base_dir)
              : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir);
-  if (!ok) fail(path, first_line(err.empty() ? warn : err));
+  if (!ok) fail(path, explain_tinygltf_error(first_line(err.empty() ? warn : err)));
   return GltfLoader(model, path, info).load();
 }
 
@@ -849,8 +899,8 @@ void write_gltf(const MeshData& mesh, const std::string& path, bool external_buf
   for (; a < int(views.size()) - 1; ++a) {
     j << "{\"bufferView\":" << a << ",\"componentType\":5126,\"count\":" << n << ",\"type\":\"" << types[a] << "\"";
     if (a == 0)
-      j << ",\"min\":[" << g9(lo.x) << "," << g9(lo.y) << "," << g9(lo.z) << "],\"max\":[" << g9(hi.x) << "," << g9(hi.y)
-        << "," << g9(hi.z) << "]";
+      j << ",\"min\":[" << g9(lo.x) << "," << g9(lo.y) << "," << g9(lo.z) << "],\"max\":[" << g9(hi.x) << ","
+        << g9(hi.y) << "," << g9(hi.z) << "]";
     j << "},";
   }
   j << "{\"bufferView\":" << a << ",\"componentType\":5125,\"count\":" << mesh.indices.size()
@@ -870,8 +920,7 @@ void write_gltf(const MeshData& mesh, const std::string& path, bool external_buf
   std::string json = j.str();
 
   if (!glb) {
-    if (external_buffer)
-      write_file((std::filesystem::path(path).parent_path() / bin_name).string(), bin);
+    if (external_buffer) write_file((std::filesystem::path(path).parent_path() / bin_name).string(), bin);
     write_file(path, json);
     return;
   }

@@ -19,12 +19,12 @@ namespace scenes {
 
 /// What load_mesh found in the file (the rest of the MeshData was computed).
 struct MeshLoadInfo {
-  std::string path;           ///< the file, as given
-  bool had_normals = false;   ///< every shape / primitive had normals (else computed)
-  bool had_uvs = false;       ///< every shape / primitive had uvs (else uvs are (0, 0))
-  bool had_tangents = false;  ///< every primitive had TANGENT (else tangents are empty)
-  std::size_t primitives = 0; ///< OBJ shapes / glTF primitives with triangles (per node instance)
-  bool draco = false;         ///< some primitive was KHR_draco_mesh_compression
+  std::string path;            ///< the file, as given
+  bool had_normals = false;    ///< every shape / primitive had normals (else computed)
+  bool had_uvs = false;        ///< every shape / primitive had uvs (else uvs are (0, 0))
+  bool had_tangents = false;   ///< every primitive had TANGENT (else tangents are empty)
+  std::size_t primitives = 0;  ///< OBJ shapes / glTF primitives with triangles (per node instance)
+  bool draco = false;          ///< some primitive was KHR_draco_mesh_compression
 };
 
 /// Reads a triangle mesh: .obj, .gltf or .glb (extension case-insensitive). The result
