@@ -357,9 +357,10 @@ TEST(MeshObj, BadFilesOneLineEach) {
   expect_error(dir.write("empty.obj", ""), "empty file");
   expect_error(dir.write("text.obj", "hello, this is not a mesh\n"), "no triangles");
   expect_error(dir.write("points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"), "no triangles");
-  expect_error(dir.write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"), "refers to vertex 9, the file has 3");
+  expect_error(dir.write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"),
+               "triangle 1 refers to vertex 9, the file has 3");
   expect_error(dir.write("nrange.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//2\n"),
-               "refers to normal 2, the file has 1");
+               "triangle 1 refers to normal 2, the file has 1");
   expect_error(dir.write("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"), "Failed parse `f' line");
   expect_error(dir.write("inf.obj", "v 0 0 0\nv 1e999 0 0\nv 0 1 0\nf 1 2 3\n"),
                "vertex 1 has a non-finite position (inf, 0, 0)");

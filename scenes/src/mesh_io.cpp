@@ -155,13 +155,13 @@ MeshData load_obj(const std::string& path, MeshLoadInfo& info) {
       for (unsigned c = 0; c < fv; ++c, ++corner) {
         const tinyobj::index_t& idx = sm.indices[corner];
         if (idx.vertex_index < 0 || idx.vertex_index >= nv)
-          fail(path, "face " + std::to_string(face_id + 1) + " refers to vertex " +
+          fail(path, "triangle " + std::to_string(face_id + 1) + " refers to vertex " +
                          std::to_string(idx.vertex_index + 1) + ", the file has " + std::to_string(nv));
         if (idx.normal_index >= nn)
-          fail(path, "face " + std::to_string(face_id + 1) + " refers to normal " +
+          fail(path, "triangle " + std::to_string(face_id + 1) + " refers to normal " +
                          std::to_string(idx.normal_index + 1) + ", the file has " + std::to_string(nn));
         if (idx.texcoord_index >= nt)
-          fail(path, "face " + std::to_string(face_id + 1) + " refers to texture coordinate " +
+          fail(path, "triangle " + std::to_string(face_id + 1) + " refers to texture coordinate " +
                          std::to_string(idx.texcoord_index + 1) + ", the file has " + std::to_string(nt));
         const int vn = std::max(idx.normal_index, -1), vt = std::max(idx.texcoord_index, -1);
         all_normals = all_normals && vn >= 0;
@@ -180,7 +180,7 @@ MeshData load_obj(const std::string& path, MeshLoadInfo& info) {
       }
       if (fv != 3)
         fail(path,
-             "face " + std::to_string(face_id + 1) + " has " + std::to_string(fv) + " corners after triangulation");
+             "triangle " + std::to_string(face_id + 1) + " has " + std::to_string(fv) + " corners after triangulation");
     }
   }
   info.had_normals = all_normals && !keys.empty();
@@ -433,8 +433,7 @@ std::vector<V> to_vectors(const std::vector<float>& f) {
   return out;
 }
 
-Primitive decode_draco(const tinygltf::Model& model, const tinygltf::Value& ext, const GltfReader& reader,
-                       const std::string& path) {
+Primitive decode_draco(const tinygltf::Value& ext, const GltfReader& reader, const std::string& path) {
   if (!ext.IsObject() || !ext.Has("bufferView") || !ext.Get("bufferView").IsNumber())
     fail(path, "KHR_draco_mesh_compression without a bufferView");
   std::size_t len = 0;
@@ -478,7 +477,6 @@ Primitive decode_draco(const tinygltf::Model& model, const tinygltf::Value& ext,
   if (std::size_t(mesh->num_faces()) * 3 > kMaxIndices) fail(path, "more than 2^31 indices");
   for (draco::FaceIndex fi(0); fi < mesh->num_faces(); ++fi)
     for (int k = 0; k < 3; ++k) p.indices.push_back(mesh->face(fi)[k].value());
-  (void)model;
   return p;
 }
 
@@ -551,7 +549,7 @@ class GltfLoader {
     auto draco = prim.extensions.find("KHR_draco_mesh_compression");
     if (draco != prim.extensions.end()) {
       info_.draco = true;
-      return decode_draco(model_, draco->second, reader_, path_);
+      return decode_draco(draco->second, reader_, path_);
     }
     Primitive p;
     auto pos = prim.attributes.find("POSITION");
