@@ -3,8 +3,14 @@ file(GLOB SCENES_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 list(FILTER SCENES_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(scenes ${SCENES_SOURCES})
 shaderlab_library(scenes)
+# mesh_io.cpp: OBJ (tinyobjloader), glTF (tinygltf's header compiled in, on
+# nlohmann_json: src/tinygltf_local.h says why not libtinygltf.so) and Draco decoding
+# (draco). Private, but a static scenes needs tinyobjloader and draco at the
+# consumer's link (the package config finds them again); tinygltf's header is
+# build-time only; nlohmann_json is public (scene documents, scenes/params.h).
+target_include_directories(scenes SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIR})
 target_link_libraries(scenes PUBLIC raster shading textures glm::glm TBB::tbb nlohmann_json::nlohmann_json
-                             PRIVATE OpenImageIO::OpenImageIO)
+                      PRIVATE OpenImageIO::OpenImageIO tinyobjloader::tinyobjloader draco::draco)
 
 add_executable(raster-render src/main.cpp)
 shaderlab_executable(raster-render INSTALL)
