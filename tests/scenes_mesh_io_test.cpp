@@ -362,8 +362,13 @@ TEST(MeshObj, BadFilesOneLineEach) {
   expect_error(dir.write("nrange.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//2\n"),
                "triangle 1 refers to normal 2, the file has 1");
   expect_error(dir.write("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"), "Failed parse `f' line");
+  // numbers tinyobjloader would read as 0: refused with their line
   expect_error(dir.write("inf.obj", "v 0 0 0\nv 1e999 0 0\nv 0 1 0\nf 1 2 3\n"),
-               "vertex 1 has a non-finite position (inf, 0, 0)");
+               "line 2: 'v' value '1e999' is not a finite number");
+  expect_error(dir.write("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"),
+               "line 2: 'v' value 'nan' is not a finite number");
+  expect_error(dir.write("word.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 x\nf 1 2 3\n"),
+               "line 4: 'vt' value 'x' is not a finite number");
   expect_error(dir.write("mesh.stl", "solid\n"), "unknown mesh format '.stl' (allowed: .obj, .gltf, .glb)");
   fs::create_directories(dir.file("dir.obj"));
   expect_error(dir.file("dir.obj"), "not a regular file");

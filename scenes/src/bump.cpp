@@ -54,7 +54,8 @@ class BumpScene final : public Scene {
     uniforms_.parallax_scale = o.parallax_scale;
     uniforms_.parallax_bias = o.parallax_bias;
 
-    const MeshData plane = plane_geometry(15.f, 15.f, 100, 100);
+    const MeshData plane = object_mesh(o, plane_geometry(15.f, 15.f, 100, 100), name(),
+                                       {.uvs = true, .tangents = o.layout != BumpLayout::kTexture});
     vertices_ = interleave(plane);
     indices_ = plane.indices;
     uniforms_.camera_position = camera_.position;

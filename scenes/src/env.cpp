@@ -23,6 +23,7 @@
 #include "scenes/camera.h"
 #include "scenes/geometry.h"
 #include "scenes/helpers.h"
+#include "scenes/mesh_io.h"
 #include "scenes/registry.h"
 #include "scenes/textures_option.h"
 #include "scenes/validate.h"
@@ -118,7 +119,14 @@ class EnvScene final : public Scene {
       out.vertices = interleave(m);
       out.indices = m.indices;
     };
-    load(sphere_geometry(5.f, 64, 64), sphere_);
+    // the mirror sphere, or the user's mesh in its place; the cube camera stays at the
+    // object's origin, and the tests below take a ball around it that holds the object
+    const MeshData object = object_mesh(o, sphere_geometry(5.f, 64, 64), "env", {});
+    load(object, sphere_);
+    if (!o.mesh.empty()) {
+      const BoundingSphere b = bounding_sphere(object);
+      object_radius_ = glm::length(b.centre) + b.radius;
+    }
     load(torus_knot_geometry(10.f, 3.f, 100, 16), knot_);
     load(cylinder_geometry(5.f, 5.f, 20.f, 32), cylinder_);
     load(box_geometry(1000.f, 1000.f, 1000.f), box_);
@@ -181,7 +189,7 @@ class EnvScene final : public Scene {
     bool main_recorded = false;
     if (reuse) {
       env.env_map = last_cube_;
-    } else if (!skips_.frustum || sphere_may_be_visible(vp, centre, 5.f * 1.001f)) {
+    } else if (!skips_.frustum || sphere_may_be_visible(vp, centre, object_radius_ * 1.001f)) {
       stats_ = {};
       // (a) the cube pass only when a sphere pixel can exist
       uint32_t face_mask = 0x3F;
@@ -388,7 +396,8 @@ class EnvScene final : public Scene {
     const raster::FrameOptions& o = settings_.frame;
     if (!skips_.reuse_sky || o.reference || o.float_colour || o.sample_offsets || !target.rgba8 || target.rgba32f)
       return false;
-    if (!inside_sky_box(camera_.position, 0.f) || !inside_sky_box(sphere_centre, 5.f) || !objects_inside_sky_box())
+    if (!inside_sky_box(camera_.position, 0.f) || !inside_sky_box(sphere_centre, object_radius_) ||
+        !objects_inside_sky_box())
       return false;
     const glm::mat4 view = camera_.view();
     for (int k = 0; k < 8; ++k) {
@@ -414,6 +423,7 @@ class EnvScene final : public Scene {
   glm::vec3 light_direction_, base_color_;
   float mix_;
   Mesh sphere_, knot_, cylinder_, box_;
+  float object_radius_ = 5.f;   ///< a ball about the sphere's centre holding the sphere (or the mesh in its place)
   float objects_extent_ = 0.f;  ///< largest |coordinate| of the knot's and cylinder's vertices (world)
   HelperLayer helper_layer_;
   textures::CubeMap sky_, cube_;

@@ -18,6 +18,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -115,7 +116,32 @@ struct ObjKeyHash {
   }
 };
 
+/// tinyobjloader reads a number it cannot parse ("nan", "inf", "1.2.3") as 0: the
+/// vertex lines are checked here first, every value a finite number.
+void check_obj_numbers(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (int64_t n = 1; std::getline(in, line); ++n) {
+    std::size_t k = line.find_first_not_of(" \t");
+    if (k == std::string::npos || line[k] != 'v') continue;
+    std::size_t e = line.find_first_of(" \t", k);
+    const std::string tag = line.substr(k, e == std::string::npos ? std::string::npos : e - k);
+    if (tag != "v" && tag != "vn" && tag != "vt") continue;
+    std::istringstream words(line.substr(e == std::string::npos ? line.size() : e));
+    std::string w;
+    while (words >> w) {
+      if (w[0] == '#') break;
+      char* end = nullptr;
+      const double v = std::strtod(w.c_str(), &end);
+      if (end != w.c_str() + w.size() || !std::isfinite(v))
+        fail(path,
+             "line " + std::to_string(n) + ": '" + tag + "' value '" + w.substr(0, 32) + "' is not a finite number");
+    }
+  }
+}
+
 MeshData load_obj(const std::string& path, MeshLoadInfo& info) {
+  check_obj_numbers(path);
   tinyobj::ObjReaderConfig cfg;
   cfg.triangulate = true;
   cfg.vertex_color = false;

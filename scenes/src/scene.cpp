@@ -5,6 +5,7 @@
 
 #include "scenes/geometry.h"
 #include "scenes/helpers.h"
+#include "scenes/mesh_io.h"
 #include "shading/basic.h"
 
 namespace scenes {
@@ -64,6 +65,16 @@ void HelperLayer::draw(raster::Renderer& r, raster::Frame& f, const glm::mat4& v
   st.smooth_lines = smooth;
   f.draw_lines(r, p, std::span(grid_), std::span(grid_idx_), st);
   f.draw_lines(r, p, std::span(axes_), std::span(axes_idx_), st);
+}
+
+MeshData object_mesh(const CommonOptions& o, MeshData built_in, const std::string& scene, MeshNeeds needs) {
+  if (o.mesh.empty()) return built_in;
+  MeshLoadInfo info;
+  MeshData m = load_mesh(o.mesh, &info);
+  if (needs.uvs) require_uvs(info, scene);
+  if (needs.tangents && m.tangents.empty()) compute_tangents(m);
+  if (o.mesh_fit) fit_mesh(m, bounding_sphere(built_in));
+  return m;
 }
 
 std::vector<shading::MeshVertex> interleave(const MeshData& mesh) {

@@ -23,7 +23,7 @@ class ToonScene final : public Scene {
         camera_(o.camera),
         clear_(o.clear_values()),
         rotation_speed_(o.rotation_speed) {
-    const MeshData torus = torus_geometry(2.f, 0.5f, 16, 50);
+    const MeshData torus = object_mesh(o, torus_geometry(2.f, 0.5f, 16, 50), "toon", {});
     vertices_ = interleave(torus);
     indices_ = torus.indices;
     light_ = glm::normalize(o.light);

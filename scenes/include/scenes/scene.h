@@ -116,4 +116,16 @@ class HelperLayer {
 struct MeshData;
 std::vector<shading::MeshVertex> interleave(const MeshData& mesh);
 
+/// What a scene's shaders need of its object's mesh.
+struct MeshNeeds {
+  bool uvs = false;       ///< the programs sample textures
+  bool tangents = false;  ///< the programs map normals (computed where the file has none)
+};
+
+/// A scene's object: `built_in`, or where options.mesh names a file the mesh read from
+/// it (scenes/mesh_io.h), fitted onto built_in's bounding sphere when options.mesh_fit.
+/// Throws std::runtime_error (one line naming the file) for a file that cannot be
+/// used, or one without the uvs `needs` asks for.
+MeshData object_mesh(const CommonOptions& options, MeshData built_in, const std::string& scene, MeshNeeds needs);
+
 }  // namespace scenes
