@@ -152,6 +152,14 @@ TEST(Quality, ShadingModesGiveTheSameImage) {
     EXPECT_EQ(x.rgba8, render(name, 200, 120, 1.5, d).rgba8) << name;
     EXPECT_EQ(x.rgba8, render(name, 200, 120, 1.5, a).rgba8) << name;
   }
+  // adaptive supersampling too (bump's parallax program keeps whole quads in the
+  // deferred refine pass: ParallaxProgram::kQuadDerivatives)
+  scenes::QualitySettings f, d;
+  f.shading = Shading::kForward;
+  d.shading = Shading::kDeferred;
+  f.spp = d.spp = 4;
+  f.adaptive = d.adaptive = true;
+  EXPECT_EQ(render("bump", 200, 120, 0.0, f).rgba8, render("bump", 200, 120, 0.0, d).rgba8);
 }
 
 // The fast modes' sample pattern: one sample per cell of the n x n grid and per

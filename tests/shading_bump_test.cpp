@@ -43,7 +43,12 @@ std::array<float, P::kVaryings> varyings_of(const P& p, glm::vec3 pos, glm::vec2
   return v;
 }
 
-const float kZeroD[2] = {0.f, 0.f};
+template <class P>
+constexpr bool raster_quads = requires {
+  requires P::kQuadDerivatives;
+};
+
+const float kZeroD[8] = {};  // ParallaxProgram differentiates all eight varyings
 
 }  // namespace
 
@@ -179,6 +184,63 @@ TEST(Bump, ParallaxLightsAtTheShiftedUv) {
   EXPECT_GT(c.b, c.r);
 }
 
+// The dependent lookups' LOD comes from the derivatives of uv' itself (a GPU's
+// texture(albedo, uv')): where the height steps within a quad, uv' jumps between its
+// pixels and the LOD rises; where the height is flat it is uv's. The albedo is a
+// 1-texel checkerboard, so level 0 is black or white and the levels above grey: the
+// old behaviour (uv's derivatives for every lookup) reads black at the step.
+TEST(Bump, ParallaxLodRisesWhereTheHeightSteps) {
+  constexpr int n = 64;
+  std::vector<uint32_t> checker(n * n), step(n * n);
+  for (int i = 0; i < n * n; ++i) {
+    checker[i] = (i % n + i / n) % 2 ? pack_rgba8(255, 255, 255) : pack_rgba8(0, 0, 0);
+    step[i] = (i % n) < n / 2 ? pack_rgba8(0, 0, 0) : pack_rgba8(255, 255, 255);
+  }
+  const Texture2D albedo = Texture2D::from_rgba8(n, n, checker), height = Texture2D::from_rgba8(n, n, step);
+  const Texture2D flat = constant_texture(pack_rgba8(128, 128, 255));
+  const auto p = plane_program<ParallaxProgram>(20.f, albedo, flat, height);
+  // one texel per pixel along u (analytic LOD 0); quad 0's left column at u = 0.49
+  // (h = 0), its right one across the step (h = 1); quad 1 at u = 0.2, flat.
+  // E = (20, 0, 20): uv' = uv + (h * 0.04 - 0.02) * 0.707 (u jumps by 0.024 in quad 0).
+  const float du = 1.f / n, u0[2] = {0.49f, 0.2f}, t0 = 10.5f / n;
+  alignas(32) float lv[8][8];
+  for (int l = 0; l < 8; ++l) {
+    const float v[8] = {u0[l / 4] + float(l % 2) * du, t0 + float(l / 2 % 2) * du, 5.f, 5.f, 20.f, 20.f, 0.f, 20.f};
+    for (int k = 0; k < 8; ++k) lv[k][l] = v[k];
+  }
+  vfloat v[8], dx[8], dy[8];
+  for (int k = 0; k < 8; ++k) v[k] = vfloat::load_aligned(lv[k]), dx[k] = dy[k] = vfloat(0.f);
+  dx[0] = dy[1] = vfloat(du);
+  const lanes::Grad2<vfloat> g = p.parallax_uv_derivatives<vfloat>(v, dx, dy);
+  const vfloat lod = textures::mip_lambda(n, n, g.dx.x, g.dx.y, g.dy.x, g.dy.y);
+  const vfloat old_lod = textures::mip_lambda(n, n, dx[0], dx[1], dy[0], dy[1]);
+  for (int l = 0; l < 4; ++l) {
+    // the coarse difference: h = 0.86 at the right column (bilinear across the step)
+    EXPECT_NEAR(g.dx.x.get(l), du + 0.86f * 0.04f * std::sqrt(0.5f), 1e-5f) << l;
+    EXPECT_GT(lod.get(l), 1.3f) << l;  // log2(2.56 texels)
+    EXPECT_NEAR(old_lod.get(l), 0.f, 1e-6f) << l;
+  }
+  for (int l = 4; l < 8; ++l) {
+    EXPECT_NEAR(g.dx.x.get(l), du, 1e-6f) << l;
+    EXPECT_NEAR(g.dy.y.get(l), du, 1e-6f) << l;
+    EXPECT_NEAR(lod.get(l), 0.f, 1e-4f) << l;
+  }
+  // the colour: grey from the upper levels at the step (not the black texel the old
+  // LOD reads there), the same as with uv's derivatives where flat
+  const Rgba<vfloat> c = p.fragment<vfloat>(v, dx, dy);
+  const float uv0[2] = {g.value.x.get(0), g.value.y.get(0)};
+  const Rgba<float> old =
+      shading::detail::lit_fragment<float>(p, uv0[0], uv0[1], kZeroD, kZeroD, {5.f, 5.f, 20.f}, {20.f, 0.f, 20.f});
+  const Rgba<float> base_old = textures::sample(albedo, p.sampler, uv0[0], uv0[1], du, 0.f, 0.f, du);
+  EXPECT_LT(base_old.r, 0.1f);           // the old lookup: (nearly) the black texel 30
+  EXPECT_GT(c.r.get(0) - old.r, 0.15f);  // the new one: grey, brighter
+  const float uv4[2] = {g.value.x.get(4), g.value.y.get(4)};
+  const float d4[2] = {du, 0.f}, e4[2] = {0.f, du};
+  const Rgba<float> flat4 =
+      shading::detail::lit_fragment<float>(p, uv4[0], uv4[1], d4, e4, {5.f, 5.f, 20.f}, {20.f, 0.f, 20.f});
+  EXPECT_NEAR(c.r.get(4), flat4.r, 1e-4f);
+}
+
 TEST(Bump, SquaringPowMatchesExactPowClosely) {
   float max_rel = 0.f;
   for (int i = 1; i <= 100000; ++i) {
@@ -192,28 +254,40 @@ TEST(Bump, SquaringPowMatchesExactPowClosely) {
   EXPECT_EQ(specular_power(1.f, 32.f, SpecularPow::kSquaring), 1.f);
 }
 
-/// Runs the scalar and SIMD fragment() of a program on random varyings.
+/// Runs the scalar and SIMD fragment() of a program on random varyings. A program
+/// with quad derivatives gets affine varyings over each 2x2 quad (random per quad),
+/// where the scalar instance's neighbours are the quad's pixels, and is compared at
+/// the quads' upper-left pixels, whose coarse differences those are.
 template <class P>
 void expect_scalar_simd_agree(const P& p, unsigned seed) {
+  constexpr int K = P::kDerivatives;
+  constexpr bool kQuads = raster_quads<P>;
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> uv(-0.5f, 1.5f), vec(-30.f, 30.f), d(-0.01f, 0.01f);
+  std::uniform_real_distribution<float> uv(-0.5f, 1.5f), vec(-30.f, 30.f), d(-0.01f, 0.01f), dvec(-0.05f, 0.05f);
   for (int it = 0; it < 300; ++it) {
-    alignas(32) float v[P::kVaryings][8], dx[2][8], dy[2][8];
+    alignas(32) float v[P::kVaryings][8], dx[K][8], dy[K][8];
     for (int i = 0; i < 8; ++i) {
       v[0][i] = uv(rng), v[1][i] = uv(rng);
       for (int k = 2; k < P::kVaryings; ++k) v[k][i] = vec(rng);
       if (P::kVaryings > 4) v[4][i] = std::fabs(v[4][i]) + 1.f, v[7][i] = std::fabs(v[7][i]) + 1.f;
-      for (int k = 0; k < 2; ++k) dx[k][i] = d(rng), dy[k][i] = d(rng);
+      for (int k = 0; k < K; ++k) dx[k][i] = k < 2 ? d(rng) : dvec(rng), dy[k][i] = k < 2 ? d(rng) : dvec(rng);
+      if (kQuads && i % 4 != 0) {  // pixel (i % 2, i / 2 % 2) of the quad of lane i & ~3
+        const int o = i & ~3;
+        for (int k = 0; k < P::kVaryings; ++k)
+          v[k][i] = v[k][o] + float(i % 2) * dx[k][o] + float(i / 2 % 2) * dy[k][o], dx[k][i] = dx[k][o],
+          dy[k][i] = dy[k][o];
+      }
     }
-    vfloat vv[P::kVaryings], vdx[2], vdy[2];
+    vfloat vv[P::kVaryings], vdx[K], vdy[K];
     for (int k = 0; k < P::kVaryings; ++k) vv[k] = vfloat::load_aligned(v[k]);
-    for (int k = 0; k < 2; ++k) vdx[k] = vfloat::load_aligned(dx[k]), vdy[k] = vfloat::load_aligned(dy[k]);
+    for (int k = 0; k < K; ++k) vdx[k] = vfloat::load_aligned(dx[k]), vdy[k] = vfloat::load_aligned(dy[k]);
     const Rgba<vfloat> cv = p.template fragment<vfloat>(vv, vdx, vdy);
     alignas(32) float r[8], g[8], b[8], a[8];
     cv.r.store_aligned(r), cv.g.store_aligned(g), cv.b.store_aligned(b), cv.a.store_aligned(a);
-    for (int i = 0; i < 8; ++i) {
-      float sv[P::kVaryings], sdx[2] = {dx[0][i], dx[1][i]}, sdy[2] = {dy[0][i], dy[1][i]};
+    for (int i = 0; i < 8; i += kQuads ? 4 : 1) {
+      float sv[P::kVaryings], sdx[K], sdy[K];
       for (int k = 0; k < P::kVaryings; ++k) sv[k] = v[k][i];
+      for (int k = 0; k < K; ++k) sdx[k] = dx[k][i], sdy[k] = dy[k][i];
       const Rgba<float> cs = p.template fragment<float>(sv, sdx, sdy);
       ASSERT_NEAR(cs.r, r[i], 2e-5f);
       ASSERT_NEAR(cs.g, g[i], 2e-5f);

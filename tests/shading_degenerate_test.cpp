@@ -41,17 +41,36 @@ bool finite(const Rgba<float>& c) {
 }
 
 /// The program's fragment on one input through the scalar instance and through the
-/// SIMD one (every lane the same input): the scalar colour; the SIMD lanes must be
-/// finite and within tol of it (their pow/log2 differ by ulps).
+/// SIMD one (every lane the same input; with quad derivatives, every quad the input
+/// at its upper-left pixel and its neighbours moved on by dx, dy, where the scalar
+/// instance takes its differences): the scalar colour; the SIMD lanes must be finite
+/// and within tol of it (their pow/log2 differ by ulps; the upper-left ones only
+/// with quad derivatives).
 template <class P>
 Rgba<float> shade_both(const P& p, const float* v, const float* dx, const float* dy, float tol = 2e-5f) {
   constexpr int N = P::kVaryings, K = P::kDerivatives > 0 ? P::kDerivatives : 1;
+  constexpr bool kQuads = requires { requires P::kQuadDerivatives; };
   const Rgba<float> s = p.template fragment<float>(v, dx, dy);
   vfloat vv[N], vx[K], vy[K];
   for (int i = 0; i < N; ++i) vv[i] = vfloat(v[i]);
   for (int i = 0; i < P::kDerivatives; ++i) vx[i] = vfloat(dx[i]), vy[i] = vfloat(dy[i]);
+  if constexpr (kQuads) {
+    alignas(64) float a[W];
+    for (int i = 0; i < N; ++i) {
+      // (NaN derivatives: the lanes all at v, the derivatives NaN only in the scalar instance)
+      const float mx = std::isfinite(dx[i]) ? dx[i] : 0.f, my = std::isfinite(dy[i]) ? dy[i] : 0.f;
+      for (int l = 0; l < W; ++l) a[l] = v[i] + (l % 2 ? mx : 0.f) + (l / 2 % 2 ? my : 0.f);
+      vv[i] = vfloat::load_aligned(a);
+    }
+  }
   const Rgba<vfloat> c = p.template fragment<vfloat>(vv, vx, vy);
   for (int l = 0; l < W; ++l) {
+    if (kQuads && l % 4 != 0) {
+      const float got[4] = {c.r.get(l), c.g.get(l), c.b.get(l), c.a.get(l)};
+      for (int k = 0; k < 4; ++k)
+        EXPECT_TRUE(std::isfinite(got[k])) << "SIMD lane " << l << " channel " << k << " = " << got[k];
+      continue;
+    }
     const float got[4] = {c.r.get(l), c.g.get(l), c.b.get(l), c.a.get(l)}, want[4] = {s.r, s.g, s.b, s.a};
     for (int k = 0; k < 4; ++k) {
       EXPECT_TRUE(std::isfinite(got[k])) << "SIMD lane " << l << " channel " << k << " = " << got[k];
@@ -93,8 +112,9 @@ P plane_program(float x, const Texture2D& albedo, const Texture2D& normal, const
   return p;
 }
 
-const float kD0[3] = {0.f, 0.f, 0.f};
-const float kDu[3] = {0.01f, 0.f, 0.f}, kDv[3] = {0.f, 0.01f, 0.f};
+// eight: ParallaxProgram differentiates all its varyings (kDerivatives = 8)
+const float kD0[8] = {};
+const float kDu[8] = {0.01f}, kDv[8] = {0.f, 0.01f};
 
 // Albedo (200, 100, 50): ambient only is 0.2 * base, bit for bit the formula's
 // first term (the others are exactly 0).
@@ -203,7 +223,7 @@ TEST(BumpDegenerate, NaNUvReadsTexelZeroAndStaysFinite) {
   const auto tm = plane_program<shading::TextureMapProgram>(-20.f, bricks.albedo, bricks.normal, bricks.height);
   auto nm = plane_program<shading::NormalMapProgram>(0.f, bricks.albedo, bricks.normal, bricks.height);
   auto px = plane_program<shading::ParallaxProgram>(20.f, bricks.albedo, bricks.normal, bricks.height);
-  const float dnan[3] = {kNaN, kNaN, kNaN};
+  const float dnan[8] = {kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
   for (auto filter : {textures::Filter::kNearest, textures::Filter::kBilinear, textures::Filter::kTrilinear}) {
     auto tmf = tm;
     tmf.sampler.filter = filter, nm.sampler.filter = filter, px.sampler.filter = filter;

@@ -258,9 +258,10 @@ const char* const kTextureMapFragment = R"(
 uniform sampler2D albedo;
 in vec2 v_uv;
 void main() { frag_color = vec4(texture(albedo, v_uv).rgb, 1.0); })";
-// Parallax reads every texture with the derivatives of the interpolated uv, as the
-// project's ParallaxProgram does (texture(albedo, uv') would differentiate uv' and
-// blur the brick edges, where the height steps).
+// Parallax reads the height map at the interpolated uv and the albedo and normal map
+// at the shifted uv' with implicit derivatives: the GPU differentiates uv' over each
+// 2x2 quad, so the LOD rises at the brick edges, where the height steps (the
+// project's ParallaxProgram takes the same quad differences, lanes.h).
 const char* const kLitFragment = R"(
 uniform sampler2D albedo;
 uniform sampler2D normal_map;
@@ -276,11 +277,10 @@ in vec3 v_light;
 in vec3 v_eye;
 void main() {
 #ifdef PARALLAX
-  vec2 dx = dFdx(v_uv), dy = dFdy(v_uv);
-  float h = textureGrad(height_map, v_uv, dx, dy).r;
+  float h = texture(height_map, v_uv).r;
   vec2 uv = v_uv + (h * parallax_scale + parallax_bias) * normalize(v_eye).xy;
-  vec3 base = textureGrad(albedo, uv, dx, dy).rgb;
-  vec3 n = normalize(textureGrad(normal_map, uv, dx, dy).rgb * 2.0 - 1.0);
+  vec3 base = texture(albedo, uv).rgb;
+  vec3 n = normalize(texture(normal_map, uv).rgb * 2.0 - 1.0);
 #else
   vec3 base = texture(albedo, v_uv).rgb;
   vec3 n = normalize(texture(normal_map, v_uv).rgb * 2.0 - 1.0);

@@ -82,6 +82,28 @@ inline void visibility_packet(const TriSetup<N>& t, const TileContext& tc, int p
   if constexpr (kWrite) xsimd::select(cover, z, old_z).store_aligned(tc.tb->depth + idx);
 }
 
+/// Calls pass(rep, cover) until every lane of `todo` has been in a cover: rep holds
+/// in each lane the triangle (of `local`, per lane) of the first lane of its 2x2 quad
+/// still to do, cover the lanes to do whose triangle that is.
+template <class Pass>
+inline void quad_passes(const vint& local, vimask todo, const Pass& pass) {
+  alignas(64) int32_t loc[kLanes], left[kLanes], rep[kLanes];
+  local.store_aligned(loc);
+  while (xsimd::any(todo)) {
+    xsimd::select(todo, vint(1), vint(0)).store_aligned(left);
+    for (int q = 0; q < kLanes; q += 4) {
+      int r = loc[q];
+      for (int l = q + 3; l >= q; --l)
+        if (left[l]) r = loc[l];
+      for (int l = q; l < q + 4; ++l) rep[l] = r;
+    }
+    const vint rv = vint::load_aligned(rep);
+    const vimask cover = todo && (local == rv);
+    pass(rv, cover);
+    todo = todo && !cover;
+  }
+}
+
 /// Deferred shading, shading pass: shades every pixel of the tile whose visible
 /// triangle id lies in [first, end), the ids of one draw, whose attributes are at
 /// attrs[(id - first) * kAttrStride<N>]. Packets mixing triangles gather each lane's
@@ -91,9 +113,10 @@ template <class P, int N, bool kFloat, bool kRef, bool kRefine>
 void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, int32_t first, int32_t end) {
   RASTER_ASSERT(first <= end && kRefine == (tc.refine != nullptr));
   constexpr int S = kAttrStride<N>;
-  const auto packet = [&](int px, int py) {
+  // only: the lanes that may be shaded (the refined pixels under adaptive supersampling)
+  const auto packet = [&](int px, int py, vimask only) {
     const vint id = vint::load_aligned(tc.tb->vis + tile_index(px, py));
-    const vimask mine = (id >= vint(first)) && (id < vint(end));
+    const vimask mine = (id >= vint(first)) && (id < vint(end)) && only;
     if (xsimd::none(mine)) return;
     const vint local = xsimd::select(mine, id - vint(first), vint(0));
     const int32_t l0 = local.get(0);
@@ -104,12 +127,31 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
       for (int k = 0; k < 3; ++k) pl.w[k] = vfloat(a[2 + k]);
       for (int i = 0; i < N; ++i)
         for (int k = 0; k < 3; ++k) pl.v[i][k] = vfloat(a[5 + 3 * i + k]);
+    } else if constexpr (WantsQuadDerivatives<P>) {
+      // Quad derivatives: each quad is shaded once per triangle it shows, all four
+      // lanes from that triangle's planes (those it does not cover are helpers), as
+      // forward shading does, so the differences stay within one triangle.
+      quad_passes(local, mine, [&](const vint& rep, vimask cover) {
+        shade_lanes<P, N, kFloat, kRef>(prog, gather_planes<N>(attrs, rep * vint(S)), tc, px, py,
+                                        xsimd::bool_cast(cover));
+      });
+      return;
     } else {
       pl = gather_planes<N>(attrs, local * vint(S));
     }
     shade_lanes<P, N, kFloat, kRef>(prog, pl, tc, px, py, xsimd::bool_cast(mine));
   };
-  if constexpr (kRefine) {
+  if constexpr (kRefine && WantsQuadDerivatives<P>) {
+    // Adaptive with quad derivatives: the refined packets whole (their quads intact),
+    // only the refined pixels shaded.
+    for (int p = 0; p < tc.refine->npackets; ++p) {
+      const int i0 = tc.refine->packets[p];
+      const TilePixel o = packet_origin(i0);
+      alignas(64) int32_t r[kLanes];
+      for (int l = 0; l < kLanes; ++l) r[l] = tc.refine->pixel[i0 + l];
+      packet(o.x, o.y, vint::load_aligned(r) != vint(0));
+    }
+  } else if constexpr (kRefine) {
     // Adaptive: only the refined packets, about half of whose lanes are drawn. This
     // draw's pixels there are packed eight at a time into full packets, each lane
     // with its own pixel, and shaded with shade_lanes' arithmetic per lane (the
@@ -153,7 +195,7 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
   } else {
     const int w = tc.x1 - tc.x0 + 1, h = tc.y1 - tc.y0 + 1;
     for (int py = 0; py < h; py += 2)
-      for (int px = 0; px < w; px += 4) packet(px, py);
+      for (int px = 0; px < w; px += 4) packet(px, py, vint(0) == vint(0));
   }
 }
 

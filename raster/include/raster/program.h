@@ -25,6 +25,16 @@
 // the primitive are shaded too ("helper" lanes, as on GPUs) and then discarded, so
 // fragment() must not fault on any input (it may return garbage there).
 //
+// A program that differentiates values it computes itself (GLSL's dFdx/dFdy, e.g. the
+// coordinates of a dependent texture lookup, lanes::quad_dfdx_coarse) declares
+//   static constexpr bool kQuadDerivatives = true;
+// Its packets then always hold whole 2x2 quads of one triangle: every lane of a quad
+// is interpolated from the triangle that covers the quad's shaded pixel, the
+// uncovered ones as helper lanes (deferred shading shades a quad of mixed triangles
+// once per triangle, and its adaptive pass shades whole packets instead of packing
+// pixels), as a GPU runs helper invocations. Lines have no quads (their lanes step
+// along the line), so such a program is for triangles.
+//
 // A program with side effects (e.g. one that records what its fragments read) must
 // not count helper lanes. It declares
 //   static constexpr bool kLiveMask = true;
@@ -51,6 +61,12 @@ concept Program = requires {
 template <class P>
 concept WantsLiveMask = requires {
   requires P::kLiveMask;
+};
+
+/// P differentiates computed values over 2x2 quads: its packets hold whole quads of one triangle.
+template <class P>
+concept WantsQuadDerivatives = requires {
+  requires P::kQuadDerivatives;
 };
 
 /// Calls prog.fragment<F>, with the live-lane mask if P wants it.

@@ -5,14 +5,12 @@
 //   ParallaxProgram     uv' = uv + (h * 0.04 - 0.02) * E.xy, then normal mapping at uv'
 //
 // Varyings: uv first (varyings 0, 1, with analytic derivatives: kDerivatives = 2,
-// used for the textures' LOD), then for the lit programs the tangent-space light
-// vector L (2..4) and eye vector E (5..7), unnormalized (normalized per fragment).
-// Tangent frame (vertex stage): n = normalize(normal_matrix * normal),
-// t = normalize(mat3(model) * tangent) with the uniform tangent (1, 0, 0),
-// b = cross(n, t); a world vector w goes to tangent space as (w.t, w.b, w.n).
-// A zero normal or tangent gives the zero frame, and the fragment normalizes a zero
-// vector to 0 (shading/normalize.h): such a point is lit by the ambient term only.
-// Fragment: N = normalize(normal_map.rgb * 2 - 1), L, E normalized, H = normalize(L+E),
+// used for the textures' LOD; parallax: the derivatives of uv', see ParallaxProgram), then for the lit programs the
+// tangent-space light vector L (2..4) and eye vector E (5..7), unnormalized (normalized per fragment). Tangent frame
+// (vertex stage): n = normalize(normal_matrix * normal), t = normalize(mat3(model) * tangent) with the uniform tangent
+// (1, 0, 0), b = cross(n, t); a world vector w goes to tangent space as (w.t, w.b, w.n). A zero normal or tangent gives
+// the zero frame, and the fragment normalizes a zero vector to 0 (shading/normalize.h): such a point is lit by the
+// ambient term only. Fragment: N = normalize(normal_map.rgb * 2 - 1), L, E normalized, H = normalize(L+E),
 //   colour = ambient * base + diffuse * max(0, N.L) * base + specular * max(0, N.H)^shininess,
 //   base = albedo(uv), alpha 1.
 // The exponent: shading/power.h (exact pow by default, repeated squaring opt-in).
@@ -140,10 +138,18 @@ struct NormalMapProgram : BumpUniforms {
 };
 
 /// Parallax mapping: uv shifted by (h * scale + bias) * E.xy, then normal mapping.
+/// The height map is read at uv with its analytic derivatives; the albedo and normal
+/// map at uv' with the derivatives of uv' itself, as a GPU takes them for
+/// texture(albedo, uv'): the coarse 2x2 quad differences (lanes::dependent_derivatives;
+/// the scalar instance differences uv' at the neighbouring pixel centres). Where the
+/// height steps (the brick edges), uv' jumps from pixel to pixel and the LOD rises.
+/// All eight varyings have derivatives (kDerivatives = 8): the scalar instance moves
+/// them to its neighbours.
 struct ParallaxProgram : BumpUniforms {
   using Vertex = MeshVertex;
   static constexpr int kVaryings = 8;
-  static constexpr int kDerivatives = 2;
+  static constexpr int kDerivatives = 8;
+  static constexpr bool kQuadDerivatives = true;
 
   void vertex(const Vertex& in, float clip[4], float* v) const { detail::lit_vertex(*this, in, clip, v); }
 
@@ -155,10 +161,17 @@ struct ParallaxProgram : BumpUniforms {
     const lanes::Vec3<F> e = normalize_or_zero(lanes::Vec3<F>(v[5], v[6], v[7]), fast_rsqrt);  // E = 0: no shift
     return {lanes::fma(hsb, e.x, v[0]), lanes::fma(hsb, e.y, v[1])};
   }
+  /// uv' and its screen derivatives (the dependent lookups' LOD; exposed for tests).
+  template <class F>
+  lanes::Grad2<F> parallax_uv_derivatives(const F* v, const F* dvdx, const F* dvdy) const {
+    return lanes::dependent_derivatives<kVaryings>([&](const F* w) { return parallax_uv(w, dvdx, dvdy); }, v, dvdx,
+                                                   dvdy);
+  }
   template <class F>
   lanes::Rgba<F> fragment(const F* v, const F* dvdx, const F* dvdy) const {
-    const lanes::Vec2<F> uv = parallax_uv(v, dvdx, dvdy);
-    return detail::lit_fragment<F>(*this, uv.x, uv.y, dvdx, dvdy, {v[2], v[3], v[4]}, {v[5], v[6], v[7]});
+    const lanes::Grad2<F> uv = parallax_uv_derivatives(v, dvdx, dvdy);
+    const F dx[2] = {uv.dx.x, uv.dx.y}, dy[2] = {uv.dy.x, uv.dy.y};
+    return detail::lit_fragment<F>(*this, uv.value.x, uv.value.y, dx, dy, {v[2], v[3], v[4]}, {v[5], v[6], v[7]});
   }
 };
 

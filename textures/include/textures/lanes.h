@@ -9,7 +9,7 @@
 // function body written once compiles for both. Vec3<F>/Vec2<F> are the small
 // vector types of shaders (GLM cannot hold a batch).
 //
-// Packet layout (set by raster/, relied on by ddx/ddy): lane 4*q + (2*dy + dx) is
+// Packet layout (set by raster/, relied on by the quad derivatives): lane 4*q + (2*dy + dx) is
 // pixel (dx, dy) of 2x2 quad q; quads of one packet sit side by side in x.
 #pragma once
 
@@ -232,38 +232,44 @@ inline F mix(F a, F b, F t) {
   return a + (b - a) * t;
 }
 
-// ---- quad derivatives (GL's dFdx/dFdy, coarse: one value per 2x2 quad row/column)
+// ---- quad derivatives (GLSL's dFdx/dFdy over the packet's 2x2 quads) ----------
+// Differences between the pixels of each 2x2 quad, as GLSL defines them (GLSL 4.50,
+// section 8.14.1), in pixels of the image: x rightwards, y downwards (image rows;
+// callers wanting GL's y-up sign negate the y ones). Quad pixel (dx, dy) is lane
+// 4*q + 2*dy + dx:
+//   fine   dFdxFine:   v(1, dy) - v(0, dy)   (per row)
+//          dFdyFine:   v(dx, 1) - v(dx, 0)   (per column)
+//   coarse dFdxCoarse: v(1, 0) - v(0, 0)     (one value per quad, from its upper-left
+//          dFdyCoarse: v(0, 1) - v(0, 0)      pixel, as Mesa's llvmpipe takes them)
+// The uncovered lanes of a packet are helper lanes interpolated from the same
+// primitive (raster/packet.h), so every difference is taken within one primitive's
+// values. These need a packet: scalar code (F = float, double) has no neighbours and
+// differentiates a computed value with dependent_derivatives() below.
 namespace detail {
-struct SwapX {
-  static constexpr uint32_t get(uint32_t i, uint32_t) { return i ^ 1u; }
+template <int kXor, int kAnd>
+struct QuadLane {  // lane i ^ kXor (fine) or lane (i & ~3) | kAnd (coarse)
+  static constexpr uint32_t get(uint32_t i, uint32_t) { return kXor >= 0 ? i ^ uint32_t(kXor) : (i & ~3u) | kAnd; }
 };
-struct SwapY {
-  static constexpr uint32_t get(uint32_t i, uint32_t) { return i ^ 2u; }
-};
+template <int kXor, int kAnd>
+inline vfloat quad_lane(const vfloat& v) {
+  return xsimd::swizzle(v, xsimd::make_batch_constant<xsimd::batch<uint32_t, Arch>, QuadLane<kXor, kAnd>>());
+}
+/// +1 in the lanes whose bit `bit` of the quad index is 0, -1 where it is 1.
+template <int kBit>
+inline const vfloat& quad_sign() {
+  static const vfloat sign = [] {
+    alignas(64) float s[kWidth];
+    for (int i = 0; i < kWidth; ++i) s[i] = (i & kBit) ? -1.f : 1.f;
+    return vfloat::load_aligned(s);
+  }();
+  return sign;
+}
 }  // namespace detail
-// ddx: right pixel minus left pixel of the same quad row, in both lanes of the row.
-inline vfloat ddx(const vfloat& v) {
-  const vfloat other = xsimd::swizzle(v, xsimd::make_batch_constant<xsimd::batch<uint32_t, Arch>, detail::SwapX>());
-  const vfloat d = other - v;  // lane with dx=0: right-left; lane with dx=1: left-right
-  static const vfloat sign = [] {
-    alignas(64) float s[kWidth];
-    for (int i = 0; i < kWidth; ++i) s[i] = (i & 1) ? -1.f : 1.f;
-    return vfloat::load_aligned(s);
-  }();
-  return d * sign;
-}
-// ddy: lower pixel (dy=1) minus upper pixel (dy=0) of the same quad column. Rows
-// are image rows (y grows downwards); callers wanting GL's y-up sign negate it.
-inline vfloat ddy(const vfloat& v) {
-  const vfloat other = xsimd::swizzle(v, xsimd::make_batch_constant<xsimd::batch<uint32_t, Arch>, detail::SwapY>());
-  const vfloat d = other - v;
-  static const vfloat sign = [] {
-    alignas(64) float s[kWidth];
-    for (int i = 0; i < kWidth; ++i) s[i] = (i & 2) ? -1.f : 1.f;
-    return vfloat::load_aligned(s);
-  }();
-  return d * sign;
-}
+static_assert(kWidth % 4 == 0, "quad derivatives need whole 2x2 quads per packet");
+inline vfloat quad_dfdx_fine(const vfloat& v) { return (detail::quad_lane<1, 0>(v) - v) * detail::quad_sign<1>(); }
+inline vfloat quad_dfdy_fine(const vfloat& v) { return (detail::quad_lane<2, 0>(v) - v) * detail::quad_sign<2>(); }
+inline vfloat quad_dfdx_coarse(const vfloat& v) { return detail::quad_lane<-1, 1>(v) - detail::quad_lane<-1, 0>(v); }
+inline vfloat quad_dfdy_coarse(const vfloat& v) { return detail::quad_lane<-1, 2>(v) - detail::quad_lane<-1, 0>(v); }
 
 // ---- small vectors over a lane type -------------------------------------------
 template <class F>
@@ -328,6 +334,33 @@ inline Vec3<F> mix(const Vec3<F>& a, const Vec3<F>& b, F t) {
 template <class F>
 inline Vec3<F> select(const Mask<F>& m, const Vec3<F>& a, const Vec3<F>& b) {
   return {lanes::select(m, a.x, b.x), lanes::select(m, a.y, b.y), lanes::select(m, a.z, b.z)};
+}
+
+// A computed texture coordinate with its screen derivatives (per pixel, x right, y down).
+template <class F>
+struct Grad2 {
+  Vec2<F> value, dx, dy;
+};
+/// The value of f (a function of the N varyings, returning Vec2<F>) at v and its
+/// derivatives as a GPU takes them for a dependent texture lookup: lanes (F =
+/// vfloat) evaluate f once and take the coarse quad differences (GLSL's
+/// dFdxCoarse/dFdyCoarse, as llvmpipe does); scalars (F = float, double: the
+/// reference and unit tests) have no quad, so f is also evaluated at the
+/// neighbouring sample positions, the varyings moved on by their derivatives
+/// (v + dvdx, v + dvdy: first order in the varyings, exact where they are
+/// affine), and differenced: the coarse difference of the quad whose upper-left
+/// pixel this one is. dvdx, dvdy hold all N varyings' derivatives (kDerivatives = N).
+template <int N, class F, class Fn>
+inline Grad2<F> dependent_derivatives(const Fn& f, const F* v, const F* dvdx, const F* dvdy) {
+  const Vec2<F> c = f(v);
+  if constexpr (kIsScalar<F>) {
+    F vx[N], vy[N];
+    for (int i = 0; i < N; ++i) vx[i] = v[i] + dvdx[i], vy[i] = v[i] + dvdy[i];
+    const Vec2<F> ax = f(vx), ay = f(vy);
+    return {c, {ax.x - c.x, ax.y - c.y}, {ay.x - c.x, ay.y - c.y}};
+  } else {
+    return {c, {quad_dfdx_coarse(c.x), quad_dfdx_coarse(c.y)}, {quad_dfdy_coarse(c.x), quad_dfdy_coarse(c.y)}};
+  }
 }
 
 // A colour with alpha, as fragment shaders return it.
