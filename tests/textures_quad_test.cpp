@@ -49,8 +49,7 @@ TEST(QuadDerivatives, QuadraticDataGiveGlslsFineAndCoarseDifferences) {
   expect_lanes(lanes::quad_dfdy_fine(v), per_lane([&](int x, int) { return f(x, 1) - f(x, 0); }), "fine y");
   expect_lanes(lanes::quad_dfdx_coarse(v), per_lane([&](int x, int) { return f(x0(x) + 1, 0) - f(x0(x), 0); }),
                "coarse x");
-  expect_lanes(lanes::quad_dfdy_coarse(v), per_lane([&](int x, int) { return f(x0(x), 1) - f(x0(x), 0); }),
-               "coarse y");
+  expect_lanes(lanes::quad_dfdy_coarse(v), per_lane([&](int x, int) { return f(x0(x), 1) - f(x0(x), 0); }), "coarse y");
   // the two definitions differ on this data: fine x at the lower row is 7 more
   alignas(64) float fine[kWidth], coarse[kWidth];
   lanes::quad_dfdx_fine(v).store_aligned(fine), lanes::quad_dfdx_coarse(v).store_aligned(coarse);
