@@ -204,8 +204,9 @@ void BM_Fragment(benchmark::State& state) {
     for (int i = 0; i < kN; i += width<F>()) {
       F v[8] = {load<F>(&in.v[0][i]), load<F>(&in.v[1][i]), load<F>(&lv[0][i]), load<F>(&lv[1][i]),
                 load<F>(&lv[2][i]),   load<F>(&ev[0][i]),   load<F>(&ev[1][i]), load<F>(&ev[2][i])};
-      const F dx[2] = {load<F>(&in.v[2][i]), load<F>(&in.v[3][i])};
-      const F dy[2] = {load<F>(&in.v[4][i]), load<F>(&in.v[5][i])};
+      // (eight: ParallaxProgram differentiates all its varyings; L and E held constant)
+      const F dx[8] = {load<F>(&in.v[2][i]), load<F>(&in.v[3][i]), F(0.f), F(0.f), F(0.f), F(0.f), F(0.f), F(0.f)};
+      const F dy[8] = {load<F>(&in.v[4][i]), load<F>(&in.v[5][i]), F(0.f), F(0.f), F(0.f), F(0.f), F(0.f), F(0.f)};
       const auto c = p.template fragment<F>(v, dx, dy);
       acc += c.r + c.b;
     }

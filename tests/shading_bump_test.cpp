@@ -39,7 +39,10 @@ template <class P>
 std::array<float, P::kVaryings> varyings_of(const P& p, glm::vec3 pos, glm::vec2 uv) {
   std::array<float, P::kVaryings> v{};
   float clip[4];
-  p.vertex(MeshVertex{pos, {0, 0, 1}, uv}, clip, v.data());
+  if constexpr (std::is_same_v<typename P::Vertex, TangentVertex>)
+    p.vertex(TangentVertex{pos, {0, 0, 1}, uv, {1, 0, 0, 1}}, clip, v.data());
+  else
+    p.vertex(MeshVertex{pos, {0, 0, 1}, uv}, clip, v.data());
   return v;
 }
 
@@ -57,7 +60,7 @@ TEST(Bump, TangentFrameOfPlanesIsOrthonormalAndAxisAligned) {
   for (float x : {-20.f, 0.f, 20.f}) {
     u.model = glm::translate(glm::mat4(1.f), glm::vec3(x, 0, 0));
     u.normal_matrix = glm::transpose(glm::inverse(glm::mat3(u.model)));
-    const TangentFrame f = tangent_frame(u, {0, 0, 1});
+    const TangentFrame f = tangent_frame(u, {0, 0, 1}, {1, 0, 0, 1});
     EXPECT_NEAR(glm::length(f.t), 1.f, 1e-6f);
     EXPECT_NEAR(glm::length(f.b), 1.f, 1e-6f);
     EXPECT_NEAR(glm::length(f.n), 1.f, 1e-6f);
@@ -70,6 +73,32 @@ TEST(Bump, TangentFrameOfPlanesIsOrthonormalAndAxisAligned) {
     EXPECT_NEAR(glm::distance(ex, glm::vec3(1, 0, 0)), 0.f, 1e-6f);
     EXPECT_NEAR(glm::distance(ey, glm::vec3(0, 1, 0)), 0.f, 1e-6f);
     EXPECT_NEAR(glm::distance(ez, glm::vec3(0, 0, 1)), 0.f, 1e-6f);
+  }
+}
+
+// The per-vertex tangent frame with the plane's tangent (1, 0, 0, 1) gives the
+// varyings of the former uniform tangent (1, 0, 0), b = cross(n, t), bit for bit (the
+// bump image stays the same bytes); handedness -1 mirrors the bitangent.
+TEST(Bump, PerVertexTangentFrameEqualsTheUniformOneOnThePlane) {
+  const Texture2D flat = constant_texture(pack_rgba8(128, 128, 255));
+  for (float x : {0.f, 20.f}) {
+    const auto p = plane_program<ParallaxProgram>(x, flat, flat, flat);
+    for (int i = 0; i <= 20; ++i) {
+      const glm::vec3 pos(-7.5f + 0.75f * float(i), 7.5f - 0.6f * float(i % 7), 0.f);
+      const glm::vec2 uv(float(i) / 20.f, 1.f - float(i % 7) / 7.f);
+      float clip[4], v[8], vm[8];
+      p.vertex(TangentVertex{pos, {0, 0, 1}, uv, {1, 0, 0, 1}}, clip, v);
+      // the former vertex stage: the uniform tangent (1, 0, 0), b = cross(n, t)
+      const glm::vec3 wp = glm::vec3(p.model * glm::vec4(pos, 1.f));
+      const glm::vec3 n = glm::normalize(p.normal_matrix * glm::vec3(0, 0, 1));
+      const glm::vec3 t = glm::normalize(glm::mat3(p.model) * glm::vec3(1, 0, 0)), b = glm::cross(n, t);
+      const glm::vec3 l = p.light_position - wp, e = p.camera_position - wp;
+      const float want[8] = {uv.x,           uv.y,           glm::dot(l, t), glm::dot(l, b),
+                             glm::dot(l, n), glm::dot(e, t), glm::dot(e, b), glm::dot(e, n)};
+      for (int k = 0; k < 8; ++k) EXPECT_EQ(v[k], want[k]) << "x " << x << " vertex " << i << " varying " << k;
+      p.vertex(TangentVertex{pos, {0, 0, 1}, uv, {1, 0, 0, -1}}, clip, vm);
+      for (int k = 0; k < 8; ++k) EXPECT_EQ(vm[k], k == 3 || k == 6 ? -v[k] : v[k]) << "mirrored, varying " << k;
+    }
   }
 }
 

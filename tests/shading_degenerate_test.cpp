@@ -121,7 +121,7 @@ const float kDu[8] = {0.01f}, kDv[8] = {0.f, 0.01f};
 template <class P>
 void expect_zero_normal_is_ambient_only(const P& p) {
   float clip[4], v[8];
-  p.vertex(MeshVertex{{1.f, 2.f, 0.f}, {0.f, 0.f, 0.f}, {0.3f, 0.6f}}, clip, v);
+  p.vertex(shading::TangentVertex{{1.f, 2.f, 0.f}, {0.f, 0.f, 0.f}, {0.3f, 0.6f}, {1.f, 0.f, 0.f, 1.f}}, clip, v);
   expect_finite(clip, "clip");
   expect_finite(v, "zero normal");
   EXPECT_EQ(v[0], 0.3f);
@@ -145,23 +145,21 @@ TEST(BumpDegenerate, ZeroVertexNormalGivesFiniteVaryingsAndAmbientOnly) {
   expect_zero_normal_is_ambient_only(fast);
 }
 
-// A zero tangent uniform (or one the model collapses): no tangent frame, the same
+// A zero vertex tangent (or one the model collapses): no tangent frame, the same
 // ambient-only colour; a tangent along the normal (b = 0) stays finite.
 TEST(BumpDegenerate, ZeroTangentGivesFiniteVaryingsAndAmbientOnly) {
   const Texture2D albedo = constant_texture(pack_rgba8(200, 100, 50));
   const Texture2D flat = constant_texture(pack_rgba8(128, 128, 255));
   auto p = plane_program<shading::NormalMapProgram>(0.f, albedo, flat, flat);
-  p.tangent = {0.f, 0.f, 0.f};
   float clip[4], v[8];
-  p.vertex(MeshVertex{{1.f, 2.f, 0.f}, {0.f, 0.f, 1.f}, {0.3f, 0.6f}}, clip, v);
+  p.vertex(shading::TangentVertex{{1.f, 2.f, 0.f}, {0.f, 0.f, 1.f}, {0.3f, 0.6f}, {0.f, 0.f, 0.f, 1.f}}, clip, v);
   expect_finite(v, "zero tangent");
   Rgba<float> c = shade_both(p, v, kD0, kD0);
   ASSERT_TRUE(finite(c));
   EXPECT_FLOAT_EQ(c.r, 0.2f * (200.f / 255.f));
   EXPECT_FLOAT_EQ(c.b, 0.2f * (50.f / 255.f));
   // the tangent along the normal: a degenerate but finite frame
-  p.tangent = {0.f, 0.f, 1.f};
-  p.vertex(MeshVertex{{1.f, 2.f, 0.f}, {0.f, 0.f, 1.f}, {0.3f, 0.6f}}, clip, v);
+  p.vertex(shading::TangentVertex{{1.f, 2.f, 0.f}, {0.f, 0.f, 1.f}, {0.3f, 0.6f}, {0.f, 0.f, 1.f, 1.f}}, clip, v);
   expect_finite(v, "tangent along the normal");
   c = shade_both(p, v, kD0, kD0);
   EXPECT_TRUE(finite(c));

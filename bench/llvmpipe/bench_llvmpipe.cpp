@@ -40,6 +40,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "gl_context.h"
@@ -230,10 +231,10 @@ uniform mat3 normal_matrix;
 uniform mat4 view_proj;
 uniform vec3 camera_position;
 uniform vec3 light_position;
-uniform vec3 tangent;
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
 layout(location = 2) in vec2 uv;
+layout(location = 3) in vec4 tangent;  // xyz along u, w the handedness
 out vec2 v_uv;
 #ifdef LIT
 out vec3 v_light;
@@ -246,8 +247,8 @@ void main() {
 #ifdef LIT
   // tangent frame, world space; a world vector w goes to tangent space as (w.t, w.b, w.n)
   vec3 n = normalize(normal_matrix * normal);
-  vec3 t = normalize(mat3(model) * tangent);
-  vec3 b = cross(n, t);
+  vec3 t = normalize(mat3(model) * tangent.xyz);
+  vec3 b = tangent.w * cross(n, t);
   vec3 l = light_position - wp.xyz;
   vec3 e = camera_position - wp.xyz;
   v_light = vec3(dot(l, t), dot(l, b), dot(l, n));
@@ -390,22 +391,37 @@ struct GlMesh {
   GlName vao = glbench::gen_vertex_array(), vbo = glbench::gen_buffer(), ibo = glbench::gen_buffer();
   GLsizei count = 0;
 
+  /// A mesh with tangents (the plane) gets them as attribute 3, vec4(tangent, 1) as
+  /// the bump scene's TangentVertex.
   explicit GlMesh(const scenes::MeshData& m) {
-    const std::vector<shading::MeshVertex> v = scenes::interleave(m);
+    const std::vector<shading::MeshVertex> mv = scenes::interleave(m);
+    std::vector<shading::TangentVertex> tv;
+    for (size_t i = 0; i < mv.size() && !m.tangents.empty(); ++i)
+      tv.push_back({mv[i].position, mv[i].normal, mv[i].uv, glm::vec4(m.tangents[i], 1.f)});
     count = GLsizei(m.indices.size());
     glBindVertexArray(vao.get());
     glBindBuffer(GL_ARRAY_BUFFER, vbo.get());
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.size() * sizeof v[0]), v.data(), GL_STATIC_DRAW);
+    if (tv.empty())
+      glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(mv.size() * sizeof mv[0]), mv.data(), GL_STATIC_DRAW);
+    else
+      glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(tv.size() * sizeof tv[0]), tv.data(), GL_STATIC_DRAW);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo.get());
     glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(m.indices.size() * 4), m.indices.data(), GL_STATIC_DRAW);
-    using V = shading::MeshVertex;
-    const auto attrib = [](GLuint loc, GLint n, size_t offset) {
-      glEnableVertexAttribArray(loc);
-      glVertexAttribPointer(loc, n, GL_FLOAT, GL_FALSE, sizeof(V), reinterpret_cast<const void*>(offset));
+    const auto layout = [&](auto tag) {
+      using V = decltype(tag);
+      const auto attrib = [](GLuint loc, GLint n, size_t offset) {
+        glEnableVertexAttribArray(loc);
+        glVertexAttribPointer(loc, n, GL_FLOAT, GL_FALSE, sizeof(V), reinterpret_cast<const void*>(offset));
+      };
+      attrib(0, 3, offsetof(V, position));
+      attrib(1, 3, offsetof(V, normal));
+      attrib(2, 2, offsetof(V, uv));
+      if constexpr (std::is_same_v<V, shading::TangentVertex>) attrib(3, 4, offsetof(V, tangent));
     };
-    attrib(0, 3, offsetof(V, position));
-    attrib(1, 3, offsetof(V, normal));
-    attrib(2, 2, offsetof(V, uv));
+    if (tv.empty())
+      layout(shading::MeshVertex{});
+    else
+      layout(shading::TangentVertex{});
     glBindVertexArray(0);
   }
   void draw() const {
@@ -624,7 +640,6 @@ class GlBump final : public GlScene {
       set_uniform(p, "view_proj", vp);
       set_uniform(p, "camera_position", camera_.position);
       set_uniform(p, "light_position", u_.light_position);
-      set_uniform(p, "tangent", u_.tangent);
       set_uniform(p, "ambient", u_.ambient);
       set_uniform(p, "diffuse", u_.diffuse);
       set_uniform(p, "specular", u_.specular);

@@ -38,6 +38,11 @@ class BumpScene final : public Scene {
 
     const MeshData plane = plane_geometry(15.f, 15.f, 100, 100);
     vertices_ = interleave(plane);
+    // the lit programs' vertices: the plane's tangents with handedness +1 (b = cross(n, t))
+    for (size_t i = 0; i < vertices_.size(); ++i) {
+      const shading::MeshVertex& m = vertices_[i];
+      tangent_vertices_.push_back({m.position, m.normal, m.uv, glm::vec4(plane.tangents[i], 1.f)});
+    }
     indices_ = plane.indices;
     camera_.position = {0.f, 0.f, 40.f};
     camera_.target = {0.f, 0.f, 0.f};
@@ -58,10 +63,10 @@ class BumpScene final : public Scene {
     f.draw(r, shading::TextureMapProgram{u}, std::span(vertices_), std::span(indices_));
     u.model = model_matrix(glm::vec3(0.f, 0.f, 0.f), glm::vec3(0.f));
     u.normal_matrix = normal_matrix(u.model);
-    f.draw(r, shading::NormalMapProgram{u}, std::span(vertices_), std::span(indices_));
+    f.draw(r, shading::NormalMapProgram{u}, std::span(tangent_vertices_), std::span(indices_));
     u.model = model_matrix(glm::vec3(20.f, 0.f, 0.f), glm::vec3(0.f));
     u.normal_matrix = normal_matrix(u.model);
-    f.draw(r, shading::ParallaxProgram{u}, std::span(vertices_), std::span(indices_));
+    f.draw(r, shading::ParallaxProgram{u}, std::span(tangent_vertices_), std::span(indices_));
     if (helpers_) helper_layer_.draw(r, f, vp, line_aa_);
   }
 
@@ -72,6 +77,7 @@ class BumpScene final : public Scene {
   textures::Texture2D albedo_, normal_, height_;
   shading::BumpUniforms uniforms_;
   std::vector<shading::MeshVertex> vertices_;
+  std::vector<shading::TangentVertex> tangent_vertices_;
   std::vector<uint32_t> indices_;
   HelperLayer helper_layer_;
 };

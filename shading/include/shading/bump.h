@@ -5,12 +5,16 @@
 //   ParallaxProgram     uv' = uv + (h * 0.04 - 0.02) * E.xy, then normal mapping at uv'
 //
 // Varyings: uv first (varyings 0, 1, with analytic derivatives: kDerivatives = 2,
-// used for the textures' LOD; parallax: the derivatives of uv', see ParallaxProgram), then for the lit programs the
-// tangent-space light vector L (2..4) and eye vector E (5..7), unnormalized (normalized per fragment). Tangent frame
-// (vertex stage): n = normalize(normal_matrix * normal), t = normalize(mat3(model) * tangent) with the uniform tangent
-// (1, 0, 0), b = cross(n, t); a world vector w goes to tangent space as (w.t, w.b, w.n). A zero normal or tangent gives
-// the zero frame, and the fragment normalizes a zero vector to 0 (shading/normalize.h): such a point is lit by the
-// ambient term only. Fragment: N = normalize(normal_map.rgb * 2 - 1), L, E normalized, H = normalize(L+E),
+// used for the textures' LOD; parallax: the derivatives of uv', see ParallaxProgram),
+// then for the lit programs the tangent-space light vector L (2..4) and eye vector E
+// (5..7), unnormalized (normalized per fragment).
+// Tangent frame (vertex stage, per vertex: TangentVertex): n = normalize(normal_matrix
+// * normal), t = normalize(mat3(model) * tangent.xyz), b = tangent.w * cross(n, t); a
+// world vector w goes to tangent space as (w.t, w.b, w.n). The plane's tangent is
+// (1, 0, 0, 1). A zero normal or tangent gives the zero frame, and the fragment
+// normalizes a zero vector to 0 (shading/normalize.h): such a point is lit by the
+// ambient term only.
+// Fragment: N = normalize(normal_map.rgb * 2 - 1), L, E normalized, H = normalize(L+E),
 //   colour = ambient * base + diffuse * max(0, N.L) * base + specular * max(0, N.H)^shininess,
 //   base = albedo(uv), alpha 1.
 // The exponent: shading/power.h (exact pow by default, repeated squaring opt-in).
@@ -37,7 +41,6 @@ struct BumpUniforms {
   glm::mat4 view_proj{1.f};
   glm::vec3 camera_position{0.f, 0.f, 40.f};
   glm::vec3 light_position{10.f, 10.f, 20.f};
-  glm::vec3 tangent{1.f, 0.f, 0.f};
   float ambient = 0.2f;
   glm::vec3 diffuse{0.8f};
   glm::vec3 specular{0.5f};
@@ -55,20 +58,21 @@ struct BumpUniforms {
 struct TangentFrame {
   glm::vec3 t, b, n;
 };
-/// The frame of a vertex normal under the uniforms' matrices (see header comment).
-inline TangentFrame tangent_frame(const BumpUniforms& u, const glm::vec3& normal) {
-  const glm::vec3 nw = u.normal_matrix * normal, tw = glm::mat3(u.model) * u.tangent;
+/// The frame of a vertex's normal and tangent under the uniforms' matrices (see header comment).
+inline TangentFrame tangent_frame(const BumpUniforms& u, const glm::vec3& normal, const glm::vec4& tangent) {
+  const glm::vec3 nw = u.normal_matrix * normal, tw = glm::mat3(u.model) * glm::vec3(tangent);
   // a zero normal or tangent has no orientation: a zero frame (L = E = 0, ambient only), not NaN
   if (!(glm::dot(nw, nw) > 0.f && glm::dot(tw, tw) > 0.f)) return {glm::vec3(0.f), glm::vec3(0.f), glm::vec3(0.f)};
   const glm::vec3 n = glm::normalize(nw);
   const glm::vec3 t = glm::normalize(tw);
-  return {t, glm::cross(n, t), n};
+  return {t, tangent.w * glm::cross(n, t), n};
 }
 
 namespace detail {
 
 /// Shared vertex stage: clip position and uv (varyings 0, 1); returns world position.
-inline glm::vec3 bump_vertex(const BumpUniforms& u, const MeshVertex& in, float clip[4], float* v) {
+template <class V>
+inline glm::vec3 bump_vertex(const BumpUniforms& u, const V& in, float clip[4], float* v) {
   const glm::vec4 wp = u.model * glm::vec4(in.position, 1.f);
   const glm::vec4 c = u.view_proj * wp;
   clip[0] = c.x, clip[1] = c.y, clip[2] = c.z, clip[3] = c.w;
@@ -77,9 +81,9 @@ inline glm::vec3 bump_vertex(const BumpUniforms& u, const MeshVertex& in, float 
 }
 
 /// Lit vertex stage: also tangent-space L (2..4) and E (5..7).
-inline void lit_vertex(const BumpUniforms& u, const MeshVertex& in, float clip[4], float* v) {
+inline void lit_vertex(const BumpUniforms& u, const TangentVertex& in, float clip[4], float* v) {
   const glm::vec3 wp = bump_vertex(u, in, clip, v);
-  const TangentFrame f = tangent_frame(u, in.normal);
+  const TangentFrame f = tangent_frame(u, in.normal, in.tangent);
   const glm::vec3 l = u.light_position - wp, e = u.camera_position - wp;
   v[2] = glm::dot(l, f.t), v[3] = glm::dot(l, f.b), v[4] = glm::dot(l, f.n);
   v[5] = glm::dot(e, f.t), v[6] = glm::dot(e, f.b), v[7] = glm::dot(e, f.n);
@@ -126,7 +130,7 @@ struct TextureMapProgram : BumpUniforms {
 
 /// Tangent-space normal mapping with Blinn-Phong.
 struct NormalMapProgram : BumpUniforms {
-  using Vertex = MeshVertex;
+  using Vertex = TangentVertex;
   static constexpr int kVaryings = 8;
   static constexpr int kDerivatives = 2;
 
@@ -146,7 +150,7 @@ struct NormalMapProgram : BumpUniforms {
 /// All eight varyings have derivatives (kDerivatives = 8): the scalar instance moves
 /// them to its neighbours.
 struct ParallaxProgram : BumpUniforms {
-  using Vertex = MeshVertex;
+  using Vertex = TangentVertex;
   static constexpr int kVaryings = 8;
   static constexpr int kDerivatives = 8;
   static constexpr bool kQuadDerivatives = true;
