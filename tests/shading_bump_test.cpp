@@ -254,6 +254,10 @@ TEST(Bump, ParallaxLodRisesWhereTheHeightSteps) {
     EXPECT_NEAR(g.dy.y.get(l), du, 1e-6f) << l;
     EXPECT_NEAR(lod.get(l), 0.f, 1e-4f) << l;
   }
+  // at n x n samples the one-pixel differences are scaled as the analytic derivatives
+  const lanes::Grad2<vfloat> g2 = p.parallax_uv_derivatives<vfloat>(v, dx, dy, 0.5f);
+  EXPECT_NEAR(g2.dx.x.get(4), 0.5f * du, 1e-6f);
+  EXPECT_NEAR(g2.dy.y.get(4), 0.5f * du, 1e-6f);
   // the colour: grey from the upper levels at the step (not the black texel the old
   // LOD reads there), the same as with uv's derivatives where flat
   const Rgba<vfloat> c = p.fragment<vfloat>(v, dx, dy);

@@ -69,7 +69,7 @@ template <class P, int N, bool kRef>
     dvdx[i] = xsimd::fnma(v[i], pl.w[1], pl.v[i][1]) * dscale;
     dvdy[i] = xsimd::fnma(v[i], pl.w[2], pl.v[i][2]) * dscale;
   }
-  auto c = call_fragment(prog, v, dvdx, dvdy, cover);
+  auto c = call_fragment(prog, v, dvdx, dvdy, cover, tc.derivative_scale);
   if constexpr (kRef) shade_lanes_double<P, N, K>(prog, v, dvdx, dvdy, cover, c);
   return c;
 }

@@ -34,6 +34,8 @@
 // once per triangle, and its adaptive pass shades whole packets instead of packing
 // pixels), as a GPU runs helper invocations. Lines have no quads (their lanes step
 // along the line), so such a program is for triangles.
+// Its fragment() takes a fourth argument, float derivative_scale (the frame's scale of
+// dvdx, 1/n at n x n samples), to bring its one-pixel differences to the same unit.
 //
 // A program with side effects (e.g. one that records what its fragments read) must
 // not count helper lanes. It declares
@@ -69,10 +71,16 @@ concept WantsQuadDerivatives = requires {
   requires P::kQuadDerivatives;
 };
 
-/// Calls prog.fragment<F>, with the live-lane mask if P wants it.
+/// Calls prog.fragment<F>, with the live-lane mask if P wants it, or with the frame's
+/// derivative scale if it takes quad derivatives (fragment(v, dvdx, dvdy, scale): its
+/// quad differences span one pixel, scale makes them per sample spacing, as dvdx).
 template <class P, class F, class M>
-inline auto call_fragment(const P& prog, const F* v, const F* dvdx, const F* dvdy, const M& live) {
-  if constexpr (WantsLiveMask<P>)
+inline auto call_fragment(const P& prog, const F* v, const F* dvdx, const F* dvdy, const M& live,
+                          float derivative_scale = 1.f) {
+  static_assert(!(WantsLiveMask<P> && WantsQuadDerivatives<P>), "a program takes the live mask or the quad scale");
+  if constexpr (WantsQuadDerivatives<P>)
+    return prog.template fragment<F>(v, dvdx, dvdy, derivative_scale);
+  else if constexpr (WantsLiveMask<P>)
     return prog.template fragment<F>(v, dvdx, dvdy, live);
   else
     return prog.template fragment<F>(v, dvdx, dvdy);

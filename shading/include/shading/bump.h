@@ -167,13 +167,14 @@ struct ParallaxProgram : BumpUniforms {
   }
   /// uv' and its screen derivatives (the dependent lookups' LOD; exposed for tests).
   template <class F>
-  lanes::Grad2<F> parallax_uv_derivatives(const F* v, const F* dvdx, const F* dvdy) const {
+  /// quad_scale: the frame's derivative scale (raster/program.h, kQuadDerivatives).
+  lanes::Grad2<F> parallax_uv_derivatives(const F* v, const F* dvdx, const F* dvdy, float quad_scale = 1.f) const {
     return lanes::dependent_derivatives<kVaryings>([&](const F* w) { return parallax_uv(w, dvdx, dvdy); }, v, dvdx,
-                                                   dvdy);
+                                                   dvdy, quad_scale);
   }
   template <class F>
-  lanes::Rgba<F> fragment(const F* v, const F* dvdx, const F* dvdy) const {
-    const lanes::Grad2<F> uv = parallax_uv_derivatives(v, dvdx, dvdy);
+  lanes::Rgba<F> fragment(const F* v, const F* dvdx, const F* dvdy, float quad_scale = 1.f) const {
+    const lanes::Grad2<F> uv = parallax_uv_derivatives(v, dvdx, dvdy, quad_scale);
     const F dx[2] = {uv.dx.x, uv.dx.y}, dy[2] = {uv.dy.x, uv.dy.y};
     return detail::lit_fragment<F>(*this, uv.value.x, uv.value.y, dx, dy, {v[2], v[3], v[4]}, {v[5], v[6], v[7]});
   }

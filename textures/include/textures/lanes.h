@@ -350,8 +350,11 @@ struct Grad2 {
 /// (v + dvdx, v + dvdy: first order in the varyings, exact where they are
 /// affine), and differenced: the coarse difference of the quad whose upper-left
 /// pixel this one is. dvdx, dvdy hold all N varyings' derivatives (kDerivatives = N).
+/// scale multiplies the lanes' differences (one pixel apart) into the analytic
+/// derivatives' unit (the sample spacing, raster's derivative scale: 1/n at n x n
+/// samples); the scalar neighbours are one sample spacing apart already.
 template <int N, class F, class Fn>
-inline Grad2<F> dependent_derivatives(const Fn& f, const F* v, const F* dvdx, const F* dvdy) {
+inline Grad2<F> dependent_derivatives(const Fn& f, const F* v, const F* dvdx, const F* dvdy, float scale = 1.f) {
   const Vec2<F> c = f(v);
   if constexpr (kIsScalar<F>) {
     F vx[N], vy[N];
@@ -359,7 +362,10 @@ inline Grad2<F> dependent_derivatives(const Fn& f, const F* v, const F* dvdx, co
     const Vec2<F> ax = f(vx), ay = f(vy);
     return {c, {ax.x - c.x, ax.y - c.y}, {ay.x - c.x, ay.y - c.y}};
   } else {
-    return {c, {quad_dfdx_coarse(c.x), quad_dfdx_coarse(c.y)}, {quad_dfdy_coarse(c.x), quad_dfdy_coarse(c.y)}};
+    const F s(scale);
+    return {c,
+            {quad_dfdx_coarse(c.x) * s, quad_dfdx_coarse(c.y) * s},
+            {quad_dfdy_coarse(c.x) * s, quad_dfdy_coarse(c.y) * s}};
   }
 }
 
