@@ -73,8 +73,16 @@ void BM_MeshFrame(benchmark::State& state, const std::string& name) {
 
 BENCHMARK_CAPTURE(BM_LoadMesh, obj, std::string("obj"))->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK_CAPTURE(BM_LoadMesh, glb, std::string("glb"))->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK_CAPTURE(BM_MeshFrame, toon, std::string("toon"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_MeshFrame, bump, std::string("bump"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_MeshFrame, toon, std::string("toon"))
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_MeshFrame, bump, std::string("bump"))
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_MeshFrame, texture, std::string("texture"))
     ->Arg(1)
     ->Arg(2)

@@ -41,17 +41,36 @@ bool finite(const Rgba<float>& c) {
 }
 
 /// The program's fragment on one input through the scalar instance and through the
-/// SIMD one (every lane the same input): the scalar colour; the SIMD lanes must be
-/// finite and within tol of it (their pow/log2 differ by ulps).
+/// SIMD one (every lane the same input; with quad derivatives, every quad the input
+/// at its upper-left pixel and its neighbours moved on by dx, dy, where the scalar
+/// instance takes its differences): the scalar colour; the SIMD lanes must be finite
+/// and within tol of it (their pow/log2 differ by ulps; the upper-left ones only
+/// with quad derivatives).
 template <class P>
 Rgba<float> shade_both(const P& p, const float* v, const float* dx, const float* dy, float tol = 2e-5f) {
   constexpr int N = P::kVaryings, K = P::kDerivatives > 0 ? P::kDerivatives : 1;
+  constexpr bool kQuads = requires { requires P::kQuadDerivatives; };
   const Rgba<float> s = p.template fragment<float>(v, dx, dy);
   vfloat vv[N], vx[K], vy[K];
   for (int i = 0; i < N; ++i) vv[i] = vfloat(v[i]);
   for (int i = 0; i < P::kDerivatives; ++i) vx[i] = vfloat(dx[i]), vy[i] = vfloat(dy[i]);
+  if constexpr (kQuads) {
+    alignas(64) float a[W];
+    for (int i = 0; i < N; ++i) {
+      // (NaN derivatives: the lanes all at v, the derivatives NaN only in the scalar instance)
+      const float mx = std::isfinite(dx[i]) ? dx[i] : 0.f, my = std::isfinite(dy[i]) ? dy[i] : 0.f;
+      for (int l = 0; l < W; ++l) a[l] = v[i] + (l % 2 ? mx : 0.f) + (l / 2 % 2 ? my : 0.f);
+      vv[i] = vfloat::load_aligned(a);
+    }
+  }
   const Rgba<vfloat> c = p.template fragment<vfloat>(vv, vx, vy);
   for (int l = 0; l < W; ++l) {
+    if (kQuads && l % 4 != 0) {
+      const float got[4] = {c.r.get(l), c.g.get(l), c.b.get(l), c.a.get(l)};
+      for (int k = 0; k < 4; ++k)
+        EXPECT_TRUE(std::isfinite(got[k])) << "SIMD lane " << l << " channel " << k << " = " << got[k];
+      continue;
+    }
     const float got[4] = {c.r.get(l), c.g.get(l), c.b.get(l), c.a.get(l)}, want[4] = {s.r, s.g, s.b, s.a};
     for (int k = 0; k < 4; ++k) {
       EXPECT_TRUE(std::isfinite(got[k])) << "SIMD lane " << l << " channel " << k << " = " << got[k];
@@ -93,15 +112,16 @@ P plane_program(float x, const Texture2D& albedo, const Texture2D& normal, const
   return p;
 }
 
-const float kD0[3] = {0.f, 0.f, 0.f};
-const float kDu[3] = {0.01f, 0.f, 0.f}, kDv[3] = {0.f, 0.01f, 0.f};
+// eight: ParallaxProgram differentiates all its varyings (kDerivatives = 8)
+const float kD0[8] = {};
+const float kDu[8] = {0.01f}, kDv[8] = {0.f, 0.01f};
 
 // Albedo (200, 100, 50): ambient only is 0.2 * base, bit for bit the formula's
 // first term (the others are exactly 0).
 template <class P>
 void expect_zero_normal_is_ambient_only(const P& p) {
   float clip[4], v[8];
-  p.vertex(MeshVertex{{1.f, 2.f, 0.f}, {0.f, 0.f, 0.f}, {0.3f, 0.6f}}, clip, v);
+  p.vertex(shading::TangentVertex{{1.f, 2.f, 0.f}, {0.f, 0.f, 0.f}, {0.3f, 0.6f}, {1.f, 0.f, 0.f, 1.f}}, clip, v);
   expect_finite(clip, "clip");
   expect_finite(v, "zero normal");
   EXPECT_EQ(v[0], 0.3f);
@@ -125,23 +145,21 @@ TEST(BumpDegenerate, ZeroVertexNormalGivesFiniteVaryingsAndAmbientOnly) {
   expect_zero_normal_is_ambient_only(fast);
 }
 
-// A zero tangent uniform (or one the model collapses): no tangent frame, the same
+// A zero vertex tangent (or one the model collapses): no tangent frame, the same
 // ambient-only colour; a tangent along the normal (b = 0) stays finite.
 TEST(BumpDegenerate, ZeroTangentGivesFiniteVaryingsAndAmbientOnly) {
   const Texture2D albedo = constant_texture(pack_rgba8(200, 100, 50));
   const Texture2D flat = constant_texture(pack_rgba8(128, 128, 255));
   auto p = plane_program<shading::NormalMapProgram>(0.f, albedo, flat, flat);
-  p.tangent = {0.f, 0.f, 0.f};
   float clip[4], v[8];
-  p.vertex(MeshVertex{{1.f, 2.f, 0.f}, {0.f, 0.f, 1.f}, {0.3f, 0.6f}}, clip, v);
+  p.vertex(shading::TangentVertex{{1.f, 2.f, 0.f}, {0.f, 0.f, 1.f}, {0.3f, 0.6f}, {0.f, 0.f, 0.f, 1.f}}, clip, v);
   expect_finite(v, "zero tangent");
   Rgba<float> c = shade_both(p, v, kD0, kD0);
   ASSERT_TRUE(finite(c));
   EXPECT_FLOAT_EQ(c.r, 0.2f * (200.f / 255.f));
   EXPECT_FLOAT_EQ(c.b, 0.2f * (50.f / 255.f));
   // the tangent along the normal: a degenerate but finite frame
-  p.tangent = {0.f, 0.f, 1.f};
-  p.vertex(MeshVertex{{1.f, 2.f, 0.f}, {0.f, 0.f, 1.f}, {0.3f, 0.6f}}, clip, v);
+  p.vertex(shading::TangentVertex{{1.f, 2.f, 0.f}, {0.f, 0.f, 1.f}, {0.3f, 0.6f}, {0.f, 0.f, 1.f, 1.f}}, clip, v);
   expect_finite(v, "tangent along the normal");
   c = shade_both(p, v, kD0, kD0);
   EXPECT_TRUE(finite(c));
@@ -203,7 +221,7 @@ TEST(BumpDegenerate, NaNUvReadsTexelZeroAndStaysFinite) {
   const auto tm = plane_program<shading::TextureMapProgram>(-20.f, bricks.albedo, bricks.normal, bricks.height);
   auto nm = plane_program<shading::NormalMapProgram>(0.f, bricks.albedo, bricks.normal, bricks.height);
   auto px = plane_program<shading::ParallaxProgram>(20.f, bricks.albedo, bricks.normal, bricks.height);
-  const float dnan[3] = {kNaN, kNaN, kNaN};
+  const float dnan[8] = {kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
   for (auto filter : {textures::Filter::kNearest, textures::Filter::kBilinear, textures::Filter::kTrilinear}) {
     auto tmf = tm;
     tmf.sampler.filter = filter, nm.sampler.filter = filter, px.sampler.filter = filter;

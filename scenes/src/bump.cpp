@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <type_traits>
 
 #include "scenes/camera.h"
 #include "scenes/geometry.h"
@@ -57,6 +58,13 @@ class BumpScene final : public Scene {
     const MeshData plane = object_mesh(o, plane_geometry(15.f, 15.f, 100, 100), name(),
                                        {.uvs = true, .tangents = o.layout != BumpLayout::kTexture});
     vertices_ = interleave(plane);
+    // the lit programs' vertices: with the tangent frame per vertex (the plane's: (1, 0,
+    // 0) with handedness +1, b = cross(n, t); a mesh's from its file or computed)
+    if (!plane.tangents.empty())
+      for (size_t i = 0; i < vertices_.size(); ++i) {
+        const shading::MeshVertex& m = vertices_[i];
+        tangent_vertices_.push_back({m.position, m.normal, m.uv, plane.tangents[i]});
+      }
     indices_ = plane.indices;
     uniforms_.camera_position = camera_.position;
   }
@@ -85,7 +93,14 @@ class BumpScene final : public Scene {
       u.model = model_matrix(glm::vec3(x, 0.f, 0.f), angles);
       u.normal_matrix = normal_matrix(u.model);
     };
-    const auto draw = [&](const auto& program) { f.draw(r, program, std::span(vertices_), std::span(indices_)); };
+    // the texture-mapping program reads positions, normals and uvs; the normal-mapping
+    // ones also the tangent frame per vertex
+    const auto draw = [&](const auto& program) {
+      if constexpr (std::is_same_v<typename std::decay_t<decltype(program)>::Vertex, shading::TangentVertex>)
+        f.draw(r, program, std::span(tangent_vertices_), std::span(indices_));
+      else
+        f.draw(r, program, std::span(vertices_), std::span(indices_));
+    };
     switch (layout_) {
       case BumpLayout::kThreePlanes:
         // left to right: texture mapping, normal mapping, parallax mapping
@@ -122,6 +137,7 @@ class BumpScene final : public Scene {
   textures::Texture2D albedo_, normal_, height_;
   shading::BumpUniforms uniforms_;
   std::vector<shading::MeshVertex> vertices_;
+  std::vector<shading::TangentVertex> tangent_vertices_;
   std::vector<uint32_t> indices_;
   HelperLayer helper_layer_;
 };
