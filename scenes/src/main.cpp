@@ -131,7 +131,7 @@ class SceneParams {
       const scenes::Param* p = list.find_key(key);
       if (!p)
         throw std::runtime_error("--set " + key + ": --scene " + name +
-                                 " has no such key (--print-scene lists its keys and values)");
+                                 " has no such key (its keys: " + list.key_list() + ")");
       p->from_text(value);
     }
     return c;

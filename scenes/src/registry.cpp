@@ -111,7 +111,8 @@ void apply_scene_document(SceneConfig& c, const nlohmann::json& doc, const std::
   for (const auto& [key, value] : values) {
     if (key == "scene") continue;
     const Param* p = list.find_key(key);
-    if (!p) throw std::invalid_argument(source + ": the scene has no key '" + key + "'");
+    if (!p)
+      throw std::invalid_argument(source + ": the scene has no key '" + key + "' (its keys: " + list.key_list() + ")");
   }
   for (const auto& [key, value] : values) {
     if (key == "scene") continue;

@@ -107,6 +107,13 @@ class ParamList {
       if (!p.name.empty() && p.name == name) return &p;
     return nullptr;
   }
+  /// The keys, comma-separated (for messages).
+  std::string key_list() const {
+    std::string out;
+    for (const Param& p : params_)
+      if (!p.key.empty()) out += (out.empty() ? "" : ", ") + p.key;
+    return out;
+  }
   /// The parameter with that key, or null.
   const Param* find_key(const std::string& key) const {
     for (const Param& p : params_)
