@@ -295,6 +295,28 @@ TEST(MeshObj, TorusRoundTripsExactly) {
   EXPECT_TRUE(m.tangents.empty());
 }
 
+// Without normals or uvs the file has none either, and the reader computes normals.
+TEST(MeshObj, WrittenWithoutNormalsOrUvs) {
+  TempDir dir;
+  MeshData torus = torus_geometry(2.f, 0.5f, 16, 50);
+  torus.normals.clear();
+  torus.uvs.clear();
+  write_obj(torus, dir.file("bare.obj"));
+  const std::string text = read_all(dir.file("bare.obj"));
+  EXPECT_EQ(text.find("\nvn "), std::string::npos);
+  EXPECT_EQ(text.find("\nvt "), std::string::npos);
+  MeshLoadInfo info;
+  const MeshData m = load_mesh(dir.file("bare.obj"), &info);
+  EXPECT_FALSE(info.had_normals || info.had_uvs);
+  ASSERT_EQ(m.normals.size(), m.positions.size());
+  // a computed normal of a torus points away from its tube's centre line
+  for (size_t v = 0; v < m.positions.size(); ++v) {
+    const glm::vec3 p = m.positions[v];
+    const glm::vec3 ring = 2.f * glm::normalize(glm::vec3(p.x, p.y, 0.f));
+    EXPECT_GT(glm::dot(m.normals[v], glm::normalize(p - ring)), 0.9f) << v;
+  }
+}
+
 TEST(MeshObj, QuadsTriangulatedShapesMergedRelativeIndices) {
   TempDir dir;
   const std::string path = dir.write("quad.OBJ",

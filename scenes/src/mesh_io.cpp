@@ -858,20 +858,20 @@ void require_uvs(const MeshLoadInfo& info, const std::string& scene) {
 void write_obj(const MeshData& mesh, const std::string& path) {
   std::string s = "# written by scenes::write_obj\n";
   const std::size_t n = mesh.positions.size();
+  // uvs and normals only where the mesh has them (one per vertex): a reader then
+  // computes the normals instead of taking made-up ones
+  const bool uvs = !mesh.uvs.empty() && mesh.uvs.size() == n;
+  const bool normals = !mesh.normals.empty() && mesh.normals.size() == n;
   for (const glm::vec3& p : mesh.positions) s += "v " + g9(p.x) + " " + g9(p.y) + " " + g9(p.z) + "\n";
-  for (std::size_t v = 0; v < n; ++v) {
-    const glm::vec2 uv = v < mesh.uvs.size() ? mesh.uvs[v] : glm::vec2(0);
-    s += "vt " + g9(uv.x) + " " + g9(uv.y) + "\n";
-  }
-  for (std::size_t v = 0; v < n; ++v) {
-    const glm::vec3 nr = v < mesh.normals.size() ? mesh.normals[v] : glm::vec3(0, 0, 1);
-    s += "vn " + g9(nr.x) + " " + g9(nr.y) + " " + g9(nr.z) + "\n";
-  }
+  if (uvs)
+    for (const glm::vec2& uv : mesh.uvs) s += "vt " + g9(uv.x) + " " + g9(uv.y) + "\n";
+  if (normals)
+    for (const glm::vec3& nr : mesh.normals) s += "vn " + g9(nr.x) + " " + g9(nr.y) + " " + g9(nr.z) + "\n";
   for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
     s += "f";
     for (int k = 0; k < 3; ++k) {
       const std::string i = std::to_string(mesh.indices[t + k] + 1);
-      s += " " + i + "/" + i + "/" + i;
+      s += " " + i + (uvs ? "/" + i : std::string(normals ? "/" : "")) + (normals ? "/" + i : "");
     }
     s += "\n";
   }

@@ -78,7 +78,8 @@ BoundingSphere bounding_sphere(const MeshData& mesh);
 void fit_mesh(MeshData& mesh, const BoundingSphere& target);
 
 /// Writes a Wavefront OBJ: one v, vt and vn per vertex (floats with 9 significant
-/// digits: read back exactly) and one "f a/a/a b/b/b c/c/c" per triangle. Tangents
+/// digits: read back exactly; vt and vn only where the mesh has one per vertex) and
+/// one "f a/a/a b/b/b c/c/c" per triangle (a//a, a/a or a without them). Tangents
 /// are not written (OBJ has none). Throws std::runtime_error if the file cannot be
 /// written.
 void write_obj(const MeshData& mesh, const std::string& path);
