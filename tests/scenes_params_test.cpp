@@ -244,6 +244,19 @@ TEST(OnePlaneScenes, ThePlaneFillsMostOfTheFrameAndTheStepsDiffer) {
   EXPECT_NE(images[1], images[2]);
 }
 
+// --parallax-lod analytic: the dependent lookups at uv's derivatives, a speed knob; it
+// changes only the parallax plane, and other values are refused.
+TEST(OnePlaneScenes, ParallaxLodKnob) {
+  auto quad = config_of("parallax"), analytic = config_of("parallax"), normal = config_of("normal"),
+       normal_analytic = config_of("normal");
+  scenes::set_param(*analytic, "parallax-lod", "analytic");
+  scenes::set_param(*normal_analytic, "parallax-lod", "analytic");
+  EXPECT_NE(render(*quad, 0.0, 160, 90), render(*analytic, 0.0, 160, 90));
+  EXPECT_EQ(render(*normal, 0.0, 160, 90), render(*normal_analytic, 0.0, 160, 90));
+  EXPECT_NE(set_error("parallax", "parallax-lod", "fine").find("--parallax-lod must be quad or analytic, not 'fine'"),
+            std::string::npos);
+}
+
 // ---- the command line ----
 
 const char* const kSmall = "--width 64 --height 36 --threads 2";

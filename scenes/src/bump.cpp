@@ -33,7 +33,8 @@ class BumpScene final : public Scene {
         line_aa_(o.line_aa),
         camera_(o.camera),
         clear_(o.clear_values()),
-        rotation_speed_(o.rotation_speed) {
+        rotation_speed_(o.rotation_speed),
+        analytic_parallax_(o.parallax_lod == "analytic") {
     // Textures: procedural bricks, each replaceable by an image file.
     textures::BrickTextures bricks = textures::make_brick_textures(o.texture_size);
     albedo_ = o.albedo.empty() ? std::move(bricks.albedo) : textures::load_texture2d(o.albedo);
@@ -101,6 +102,12 @@ class BumpScene final : public Scene {
       else
         f.draw(r, program, std::span(vertices_), std::span(indices_));
     };
+    const auto draw_parallax = [&](const shading::BumpUniforms& uniforms) {
+      if (analytic_parallax_)
+        draw(shading::ParallaxAnalyticProgram{uniforms});
+      else
+        draw(shading::ParallaxProgram{uniforms});
+    };
     switch (layout_) {
       case BumpLayout::kThreePlanes:
         // left to right: texture mapping, normal mapping, parallax mapping
@@ -109,7 +116,7 @@ class BumpScene final : public Scene {
         place(0.f);
         draw(shading::NormalMapProgram{u});
         place(20.f);
-        draw(shading::ParallaxProgram{u});
+        draw_parallax(u);
         break;
       case BumpLayout::kTexture:
         place(0.f);
@@ -121,7 +128,7 @@ class BumpScene final : public Scene {
         break;
       case BumpLayout::kParallax:
         place(0.f);
-        draw(shading::ParallaxProgram{u});
+        draw_parallax(u);
         break;
     }
     if (helpers_) helper_layer_.draw(r, f, vp, line_aa_);
@@ -134,6 +141,7 @@ class BumpScene final : public Scene {
   Camera camera_;
   raster::ClearValues clear_;
   glm::vec3 rotation_speed_;
+  bool analytic_parallax_;
   textures::Texture2D albedo_, normal_, height_;
   shading::BumpUniforms uniforms_;
   std::vector<shading::MeshVertex> vertices_;
@@ -160,6 +168,9 @@ void BumpOptions::describe(ParamList& p) {
   p.key("bump.shininess", shininess, "Specular exponent, > 0");
   p.key("bump.parallax_scale", parallax_scale, "Parallax: uv' = uv + (h * scale + bias) * E.xy");
   p.key("bump.parallax_bias", parallax_bias, "Parallax bias (see bump.parallax_scale)");
+  p.value("parallax-lod", parallax_lod,
+          "Parallax's albedo and normal-map LOD: quad (uv''s 2x2 quad differences, as a GPU) or analytic (uv's "
+          "derivatives: faster on small triangles, off from a GPU at brick edges; a speed knob)");
   p.key("bump.albedo", albedo, "Albedo image file (replaces the procedural bricks)").option("albedo");
   p.key("bump.normal_map", normal_map, "Tangent-space normal map image file").option("normal-map");
   p.key("bump.height_map", height_map, "Height map image file (grey)").option("height-map");
@@ -175,6 +186,8 @@ void BumpOptions::validate() const {
   check_open_range("bump.shininess", shininess, 0.f, kMaxShininess);
   check_closed_range("bump.parallax_scale", parallax_scale, -kMaxParallax, kMaxParallax);
   check_closed_range("bump.parallax_bias", parallax_bias, -kMaxParallax, kMaxParallax);
+  if (parallax_lod != "quad" && parallax_lod != "analytic")
+    throw std::runtime_error("--parallax-lod must be quad or analytic, not '" + parallax_lod + "'");
   check_input_file("bump.albedo (--albedo)", albedo);
   check_input_file("bump.normal_map (--normal-map)", normal_map);
   check_input_file("bump.height_map (--height-map)", height_map);

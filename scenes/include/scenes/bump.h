@@ -36,6 +36,9 @@ struct BumpOptions : CommonOptions, TextureOptions {
   glm::vec3 specular{0.5f};
   float shininess = 32.f;
   float parallax_scale = 0.04f, parallax_bias = -0.02f;
+  /// "quad": parallax's dependent lookups at the quad derivatives of uv' (as a GPU);
+  /// "analytic": at the derivatives of uv (faster on small triangles, a speed knob)
+  std::string parallax_lod = "quad";
   void describe(ParamList& p);
   void validate() const;
 };

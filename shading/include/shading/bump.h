@@ -180,4 +180,18 @@ struct ParallaxProgram : BumpUniforms {
   }
 };
 
+/// Parallax mapping whose dependent lookups take the analytic derivatives of the
+/// unshifted uv instead of uv''s quad differences: no quads to shade whole (deferred
+/// shading packs visible pixels), so faster on small triangles, and off from a GPU
+/// where the height steps (docs/accuracy.md, "Parallax: the derivatives of uv'").
+struct ParallaxAnalyticProgram : ParallaxProgram {
+  static constexpr int kDerivatives = 2;
+  static constexpr bool kQuadDerivatives = false;
+  template <class F>
+  lanes::Rgba<F> fragment(const F* v, const F* dvdx, const F* dvdy) const {
+    const lanes::Vec2<F> uv = parallax_uv(v, dvdx, dvdy);
+    return detail::lit_fragment<F>(*this, uv.x, uv.y, dvdx, dvdy, {v[2], v[3], v[4]}, {v[5], v[6], v[7]});
+  }
+};
+
 }  // namespace shading
