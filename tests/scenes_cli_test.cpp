@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_helpers.h"
 #include "scenes/output.h"
 #include "scenes/registry.h"
 
@@ -24,38 +25,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliResult {
-  int code;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), {});
-}
-
-/// A fresh, empty directory per test.
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rr_cli_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-/// Runs raster-render with args in directory cwd, capturing stdout and stderr.
-CliResult run(const std::string& args, const fs::path& cwd = fs::temp_directory_path()) {
-  static int n = 0;
-  const fs::path tmp = fs::temp_directory_path();
-  const fs::path o = tmp / ("rr_cout_" + std::to_string(::getpid()) + "_" + std::to_string(n));
-  const fs::path e = tmp / ("rr_cerr_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
-  const std::string cmd = "cd '" + cwd.string() + "' && " + std::string(RASTER_RENDER_EXE) + " " + args + " >" +
-                          o.string() + " 2>" + e.string() + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  CliResult r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(o), slurp(e)};
-  fs::remove(o);
-  fs::remove(e);
-  return r;
-}
+using cli_test::CliResult;
+using cli_test::expect_rejected;
+using cli_test::fresh_dir;
+using cli_test::lines;
+using cli_test::run;
+using cli_test::slurp;
 
 /// The names in d, sorted.
 std::vector<std::string> files(const fs::path& d) {
@@ -63,18 +38,6 @@ std::vector<std::string> files(const fs::path& d) {
   for (const auto& e : fs::directory_iterator(d)) out.push_back(e.path().filename().string());
   std::sort(out.begin(), out.end());
   return out;
-}
-
-int lines(const std::string& s) { return int(std::count(s.begin(), s.end(), '\n')); }
-
-/// args fail: non-zero exit, exactly one stderr line holding needle, nothing in d.
-void expect_rejected(const std::string& args, const std::string& needle, const fs::path& d) {
-  const CliResult r = run(args, d);
-  EXPECT_NE(r.code, 0) << args;
-  EXPECT_EQ(lines(r.err), 1) << args << " -> " << r.err;
-  EXPECT_NE(r.err.find(needle), std::string::npos) << args << " -> " << r.err;
-  EXPECT_TRUE(r.out.empty()) << args << " -> " << r.out;
-  EXPECT_TRUE(fs::is_empty(d)) << args << ": something was written";
 }
 
 const char* const kSmall = "--width 64 --height 36 --threads 2";
