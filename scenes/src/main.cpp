@@ -53,6 +53,10 @@ struct Options {
   int adaptive_threshold = 4;
   std::string dump_textures;
   bool exr_window_depth = false;
+  bool scene_given = false;  // --scene given (else the scene file's or the default)
+  std::string scene_file;
+  std::vector<std::string> sets;  // --set KEY=VALUE
+  bool print_scene = false;
 };
 
 /// The scene parameters of the command line: one option per parameter name over all
@@ -65,6 +69,7 @@ class SceneParams {
     for (size_t k = 0; k < configs_.size(); ++k) {
       const scenes::ParamList list = configs_[k]->params();
       for (const scenes::Param& p : list.params()) {
+        if (p.name.empty()) continue;  // a key without a shorthand: --set and --scene-file only
         Entry* e = find(p.name);
         if (!e) {
           entries_.push_back({p.name, p, {}, nullptr, "", 0, false});
@@ -97,10 +102,19 @@ class SceneParams {
     }
   }
 
-  /// The options of scene `name` with the given parameters; throws for a parameter
-  /// the scene does not have.
+  /// The scene document of --scene-file (null: none) and the --set KEY=VALUE list.
+  void set_overrides(nlohmann::json document, std::string document_path, std::vector<std::string> sets) {
+    document_ = std::move(document);
+    document_path_ = std::move(document_path);
+    sets_ = std::move(sets);
+  }
+
+  /// The options of scene `name`: its defaults, then the scene file, then the
+  /// command-line shorthands, then --set. Throws for a parameter or key the scene does
+  /// not have, or a value of the wrong type.
   scenes::SceneConfig& config(const std::string& name) {
     scenes::SceneConfig& c = *configs_[index(name)];
+    if (!document_.is_null()) scenes::apply_scene_document(c, document_, "--scene-file '" + document_path_ + "'");
     const scenes::ParamList list = c.params();
     for (const Entry& e : entries_) {
       if (e.option->count() == 0) continue;
@@ -112,6 +126,14 @@ class SceneParams {
       }
       apply(e, *p);
     }
+    for (const std::string& s : sets_) {
+      const auto [key, value] = split_set(s);
+      const scenes::Param* p = list.find_key(key);
+      if (!p)
+        throw std::runtime_error("--set " + key + ": --scene " + name +
+                                 " has no such key (its keys: " + list.key_list() + ")");
+      p->from_text(value);
+    }
     return c;
   }
 
@@ -122,17 +144,36 @@ class SceneParams {
     return false;
   }
 
-  /// Every scene's options with those of the given parameters it has (--dump-textures).
+  /// Every scene's options with those of the given parameters and --set keys it has
+  /// (--dump-textures); a key no scene has is an error.
   std::vector<const scenes::SceneConfig*> all_configs() {
     std::vector<const scenes::SceneConfig*> out;
+    std::vector<bool> used(sets_.size(), false);
     for (auto& c : configs_) {
       const scenes::ParamList list = c->params();
       for (const Entry& e : entries_)
         if (e.option->count() > 0)
           if (const scenes::Param* p = list.find(e.name)) apply(e, *p);
+      for (size_t k = 0; k < sets_.size(); ++k) {
+        const auto [key, value] = split_set(sets_[k]);
+        if (const scenes::Param* p = list.find_key(key)) {
+          p->from_text(value);
+          used[k] = true;
+        }
+      }
       out.push_back(c.get());
     }
+    for (size_t k = 0; k < sets_.size(); ++k)
+      if (!used[k]) throw std::runtime_error("--set " + split_set(sets_[k]).first + ": no scene has such a key");
     return out;
+  }
+
+  /// KEY and VALUE of "KEY=VALUE"; throws without '=' or without a key.
+  static std::pair<std::string, std::string> split_set(const std::string& s) {
+    const size_t eq = s.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw std::runtime_error("--set takes KEY=VALUE (e.g. camera.fov=60), not '" + s + "'");
+    return {s.substr(0, eq), s.substr(eq + 1)};
   }
 
  private:
@@ -166,7 +207,10 @@ class SceneParams {
       *std::get<std::string*>(p.field) = e.text;
   }
   std::vector<std::unique_ptr<scenes::SceneConfig>> configs_;
-  std::list<Entry> entries_;  // stable addresses: CLI11 keeps pointers to their values
+  std::list<Entry> entries_;
+  nlohmann::json document_;
+  std::string document_path_;
+  std::vector<std::string> sets_;  // stable addresses: CLI11 keeps pointers to their values
 };
 
 #define RR_STR2(x) #x
@@ -225,6 +269,18 @@ FrameRange frame_range(const Options& o) {
   return {o.frame_start, o.frame_step, int((int64_t(o.frame_end) - o.frame_start) / o.frame_step + 1)};
 }
 
+/// The longest animation time accepted, in seconds. Up to it a frame's time (double,
+/// ulp 1.2e-7 s at 1e9) resolves the frame step 1/fps and the scenes' angles are
+/// reduced exactly in double (camera.h: animation_angle), so every frame is its own
+/// image; beyond it that is neither tested nor, for ever larger times, true.
+constexpr double kMaxTime = 1e9;
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  return buf;
+}
+
 /// "--frames 3" or "--frame-start 0 --frame-end 7", as the range was given.
 std::string range_text(const Options& o) {
   if (!o.range) return "--frames " + std::to_string(o.frames);
@@ -233,14 +289,57 @@ std::string range_text(const Options& o) {
   return t;
 }
 
-int run(const Options& o, SceneParams& params) {
+/// Throws when --time, or the time of the last frame (--time + last / --fps), is
+/// beyond kMaxTime.
+void check_time_range(const Options& o, const FrameRange& frames) {
+  const char* why =
+      " (the range in which frame times resolve the frame step and animation angles keep double precision)";
+  if (o.time > kMaxTime)
+    throw std::runtime_error("--time must be at most 1e9 s" + std::string(why) + ", not " + number_text(o.time));
+  const double last = o.time + frames.last() / o.fps;
+  if (!(last <= kMaxTime))
+    throw std::runtime_error("frame " + std::to_string(frames.last()) + " of " + range_text(o) +
+                             " is at t = --time + " + std::to_string(frames.last()) +
+                             " / --fps = " + number_text(last) + " s: frame times must be at most 1e9 s" + why);
+}
+
+/// The scene --scene-file names, if any, and the document set on params; throws for
+/// a file that cannot be read, or a scene that contradicts --scene.
+void load_scene_file(Options& o, SceneParams& params) {
+  nlohmann::json doc;
+  if (!o.scene_file.empty()) {
+    doc = scenes::read_scene_file(o.scene_file);
+    if (const auto it = doc.find("scene"); it != doc.end()) {
+      if (!it->is_string())
+        throw std::runtime_error("--scene-file '" + o.scene_file + "': \"scene\" must be a scene name (a string)");
+      const std::string named = it->get<std::string>();
+      if (o.scene_given && named != o.scene)
+        throw std::runtime_error("--scene-file '" + o.scene_file + "' is for scene '" + named + "', not --scene " +
+                                 o.scene);
+      o.scene = named;
+    }
+  }
+  params.set_overrides(std::move(doc), o.scene_file, o.sets);
+}
+
+int run(Options& o, SceneParams& params) {
   const auto start = std::chrono::steady_clock::now();
   scenes::install_interrupt_cleanup();
+  load_scene_file(o, params);
+  if (o.print_scene) {
+    scenes::SceneConfig& config = params.config(o.scene);
+    config.validate();
+    std::printf("%s\n", scenes::scene_document(o.scene, config)
+                            .dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace)
+                            .c_str());
+    return 0;
+  }
   if (o.width < 1 || o.width > raster::kMaxImageSize || o.height < 1 || o.height > raster::kMaxImageSize)
     throw std::runtime_error("image size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
                              " is out of range (1.." + std::to_string(raster::kMaxImageSize) + " per side)");
   if (!std::isfinite(o.time) || o.time < 0.0) throw std::runtime_error("--time must be a finite number >= 0");
   const FrameRange frames = frame_range(o);
+  check_time_range(o, frames);
   if (o.warmup < 0) throw std::runtime_error("--warmup must be >= 0");
   scenes::check_threads(o.threads);
   if (o.spp_given) scenes::check_spp(o.spp);
@@ -344,15 +443,16 @@ int run(const Options& o, SceneParams& params) {
     j["adaptive"] = q.adaptive;
     j["adaptive_threshold"] = q.adaptive_threshold;
     j["shading"] = o.shading;
+    // the scene's keys with their values (as --print-scene), then its knobs by option name
     nlohmann::ordered_json scene_params = nlohmann::ordered_json::object();
     const scenes::ParamList list = config.params();
     for (const scenes::Param& p : list.params()) {
-      if (p.is_flag())
+      if (!p.key.empty())
+        scene_params[p.key] = p.to_json();
+      else if (p.is_flag())
         scene_params[p.name] = p.value_text() == "true";
-      else if (const auto* i = std::get_if<int*>(&p.field))
-        scene_params[p.name] = **i;
       else
-        scene_params[p.name] = p.value_text();
+        scene_params[p.name] = p.to_json();
     }
     j["params"] = std::move(scene_params);
     j["version"] = BuildInfo::version;
@@ -383,6 +483,45 @@ int run(const Options& o, SceneParams& params) {
   return 0;
 }
 
+/// The options of --compare.
+struct CompareCli {
+  std::string diff_out;
+  double ppd = metrics::pixels_per_degree(0.7, 0.7, 3840.0);
+  std::string mode = "auto";
+};
+
+/// --compare A B: one JSON line on stdout; with --diff-out the FLIP error map. Every
+/// option is checked, and the map's file, before anything is computed.
+int run_compare(const std::string& a, const std::string& b, const CompareCli& c) {
+  if (!std::isfinite(c.ppd) || c.ppd <= 0.0)
+    throw std::runtime_error("--flip-ppd must be a finite number > 0, not " + number_text(c.ppd));
+  metrics::CompareOptions o;
+  o.ppd = c.ppd;
+  if (c.mode == "auto")
+    o.flip_mode = metrics::FlipMode::kAuto;
+  else if (c.mode == "ldr")
+    o.flip_mode = metrics::FlipMode::kLdr;
+  else if (c.mode == "hdr")
+    o.flip_mode = metrics::FlipMode::kHdr;
+  else
+    throw std::runtime_error("--flip-mode must be auto, ldr or hdr, not '" + c.mode + "'");
+  std::vector<float> map;
+  if (!c.diff_out.empty()) {
+    if (scenes::output_format(c.diff_out) != "png")
+      throw std::runtime_error("--diff-out must name a .png file, not '" + c.diff_out + "'");
+    scenes::check_writable(c.diff_out);
+    o.error_map = &map;
+  }
+  const metrics::ImageDiff d = metrics::compare_images(a, b, o);
+  if (!c.diff_out.empty()) {
+    const std::vector<uint32_t> texels = metrics::magma_rgba8(map, d.width, d.height);
+    const std::vector<unsigned char> png = scenes::encode_png_rgba8(c.diff_out, d.width, d.height, texels.data());
+    scenes::write_file_atomic(c.diff_out, png.data(), png.size());
+  }
+  std::printf("%s\n", metrics::to_json(d).c_str());
+  return 0;
+}
+
 /// The options given that do not apply to the chosen mode: the first one as a
 /// one-line message, or "" when all apply.
 std::string inapplicable(const CLI::App& app, const SceneParams& params, const Options& o) {
@@ -391,14 +530,26 @@ std::string inapplicable(const CLI::App& app, const SceneParams& params, const O
   for (const CLI::Option* opt : app.get_options())
     if (opt->count() > 0) names.push_back(opt->get_name());
   // printing modes first: they apply beside anything
+  const auto compare_option = [](const std::string& n) {
+    return n == "--diff-out" || n == "--flip-ppd" || n == "--flip-mode";
+  };
   if (given("--compare")) {
     for (const std::string& n : names)
-      if (n != "--compare" && n != "--quiet") return n + " does not apply to --compare";
+      if (n != "--compare" && n != "--quiet" && !compare_option(n)) return n + " does not apply to --compare";
     return "";
   }
+  if (given("--print-scene")) {
+    for (const std::string& n : names)
+      if (n != "--print-scene" && n != "--scene" && n != "--scene-file" && n != "--set" && n != "--quiet" &&
+          !params.is_param(n))
+        return n + " does not apply to --print-scene";
+    return "";
+  }
+  for (const std::string& n : names)
+    if (compare_option(n)) return n + " applies to --compare only";
   if (given("--dump-textures")) {
     for (const std::string& n : names)
-      if (n != "--dump-textures" && n != "--quiet" && !params.is_param(n))
+      if (n != "--dump-textures" && n != "--quiet" && n != "--set" && !params.is_param(n))
         return n + " does not apply to --dump-textures";
     return "";
   }
@@ -419,11 +570,21 @@ int main(int argc, char** argv) {
   std::string scene_list;
   for (const auto& n : scenes::scene_names()) scene_list += (scene_list.empty() ? "" : ", ") + n;
   app.add_option("--scene", o.scene, "Scene to render: " + scene_list + " (see --list-scenes)")->capture_default_str();
+  app.add_option("--set", o.sets,
+                 "KEY=VALUE: set a scene parameter, VALUE JSON (a number, an array, a string; a path need not be "
+                 "quoted), e.g. --set camera.fov=60 --set 'toon.light=[1,2,1]'; repeatable, applied last "
+                 "(--print-scene lists the keys)");
+  app.add_option("--scene-file", o.scene_file,
+                 "Read scene parameters from a JSON document as --print-scene prints it (every key optional; "
+                 "\"scene\" names the scene); the command line applies on top");
+  app.add_flag("--print-scene", o.print_scene,
+               "Print the chosen scene's parameters (every key with its value) as one JSON document and exit");
   app.add_option("--width", o.width, "Image width in pixels (1.." + std::to_string(raster::kMaxImageSize) + ")")
       ->capture_default_str();
   app.add_option("--height", o.height, "Image height in pixels (1.." + std::to_string(raster::kMaxImageSize) + ")")
       ->capture_default_str();
-  app.add_option("--time", o.time, "Animation time t in seconds (frame f renders t + f/fps)")->capture_default_str();
+  app.add_option("--time", o.time, "Animation time t in seconds, 0..1e9 (frame f renders t + f/fps, also at most 1e9)")
+      ->capture_default_str();
   app.add_option("--threads", o.threads,
                  "Worker threads, 1.." + std::to_string(scenes::kMaxThreads) + " (default 0: all cores)");
   app.add_option("--out", o.out,
@@ -468,14 +629,24 @@ int main(int argc, char** argv) {
                  "visibility pass; auto: per draw, deferred for small triangles (same image in every mode)")
       ->capture_default_str();
   std::vector<std::string> compare_files;
+  CompareCli compare;
   app.add_option("--compare", compare_files,
-                 "Compare two images A B (.png/.exr): print one JSON line (mean_abs, rms, psnr, max_abs, "
-                 "pixels_over_1/4, frac_within_1/4, flip_mean) and exit; psnr is \"inf\" for identical images, "
-                 "null marks a statistic that is NaN")
+                 "Compare two images A B (.png/.exr; A is FLIP's reference): print one JSON line (mean_abs, rms, "
+                 "psnr, max_abs, pixels_over_1/4, frac_within_1/4, flip_mean, flip_mode, flip_ppd, and for HDR-FLIP "
+                 "flip_exposures) and exit; psnr is \"inf\" for identical images, null marks a statistic that is NaN")
       ->expected(2);
+  app.add_option("--diff-out", compare.diff_out,
+                 "--compare: also write the per-pixel FLIP error as a .png in the magma colour map (FLIP's)");
+  app.add_option("--flip-ppd", compare.ppd,
+                 "--compare: FLIP's pixels per degree (default 67.02: 0.7 m from a 0.7 m wide 3840-pixel monitor)");
+  app.add_option("--flip-mode", compare.mode,
+                 "--compare: auto (HDR-FLIP when both images are EXR, else LDR-FLIP), ldr (values read as sRGB, "
+                 "clamped to [0, 1]) or hdr (values read as linear RGB)")
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
     o.spp_given = app.count("--spp") > 0;
+    o.scene_given = app.count("--scene") > 0;
     o.range = app.count("--frame-start") > 0 && app.count("--frame-end") > 0;
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
@@ -501,8 +672,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (!compare_files.empty()) {
-      std::printf("%s\n", metrics::to_json(metrics::compare_images(compare_files[0], compare_files[1])).c_str());
-      return 0;
+      return run_compare(compare_files[0], compare_files[1], compare);
     }
     return run(o, params);
   } catch (const std::exception& e) {
