@@ -1,14 +1,32 @@
 // packet.h: one packet's interpolation, depth test, shading and masked write,
 // shared by forward and deferred shading.
 //
-// Varyings are perspective-correct: v = P / Q with P and Q affine in the pixel
-// position (planes set up per triangle, setup.h), and their screen derivatives are
-// exact, dv/dx = (P_x - v Q_x) / Q, scaled by the frame's derivative scale (1/n at
-// n x n samples) so texture filters match the sample spacing. A packet is shaded
-// whole; uncovered lanes are helper lanes and are not written.
+// Varyings are perspective-correct, from the exact edge functions (setup.h): at a
+// sample, E_k (an integer below 2^50, evaluated exactly in double and rounded to
+// float) is the weight of vertex k times the doubled area, so with p_k = E_k / w_k
+// the interpolated 1/w is q = (p_0 + p_1 + p_2) / area and varying i is
+//   v_i = sum_k l_k v_ik = v_im + sum_k l_k (v_ik - v_im),   l_k = p_k / (p_0 + p_1 + p_2),
+// the perspective barycentrics, anchored at the lane's largest l_m (exact for a
+// constant varying and at the vertices). A covered sample has every E_k >= 0, so q
+// is a sum of positive terms and the l_k are positive: nothing cancels, however thin
+// and long the triangle and wherever the sample. Counting the roundings (E_k and
+// 1/w_k once each, the product, two additions and the reciprocal: q within 6 u, the
+// l_k within 10 u; then a difference and three fmas per varying, with l_m >= 1/3),
+// u = 2^-24, l_k and v* the exact values for the snapped vertices:
+//   |q - q*| <= 2^-20 q*, q > 0,
+//   |v_i - v_i*| <= 2^-18 (l_0 |v_i0| + l_1 |v_i1| + l_2 |v_i2|)   (37 u to first
+//   order; relative for a varying of one sign, such as w itself = 1/q*),
+// for vertex w_k < 2^126 (1/w_k a normal float); tested on slivers and fans with w in
+// 0.1..1000 (tests/raster_interp_test.cpp). The planes this replaced, evaluated
+// thousands of pixels from their origin, gave q <= 0 on long slivers.
+// The screen derivatives are exact, dv/dx = (P_x - v Q_x) / Q with P = v/w and Q =
+// 1/w (their planes' gradients, setup.h), scaled by the frame's derivative scale
+// (1/n at n x n samples) so texture filters match the sample spacing. A packet is
+// shaded whole; uncovered lanes are helper lanes and are not written.
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 
 #include "raster/framebuffer.h"
 #include "raster/program.h"
@@ -21,7 +39,8 @@ namespace raster {
 
 namespace detail {
 
-/// The interpolation planes of each lane's triangle: broadcast from one triangle
+/// The plane path (TriSetup::exact false, setup.h): the interpolation planes of
+/// each lane's triangle: broadcast from one triangle
 /// (forward shading) or gathered per lane (deferred shading).
 template <int N>
 struct LanePlanes {
@@ -84,6 +103,141 @@ template <class P, int N, bool kFloat, bool kRef>
   const vfloat fx = vfloat(float(tc.x0 + px) + tc.cx()) + lane_dx() - pl.x0;
   const vfloat fy = vfloat(float(tc.y0 + py) + tc.cy()) + lane_dy() - pl.y0;
   auto c = shade_at<P, N, kRef>(prog, pl, tc, fx, fy, cover);
+
+  // Write under the mask.
+  const vimask icover = xsimd::bool_cast(cover);
+  uint32_t* cptr = tb.colour8 + idx;
+  const vint old_c = xsimd::bitwise_cast<vint>(vuint::load_aligned(cptr));
+  const vint new_c = pack_rgba8(c.r, c.g, c.b, c.a);
+  xsimd::bitwise_cast<vuint>(xsimd::select(icover, new_c, old_c)).store_aligned(cptr);
+  if constexpr (kFloat) {
+    const vfloat* ch[4] = {&c.r, &c.g, &c.b, &c.a};
+    for (int k = 0; k < 4; ++k) {
+      float* f = tb.colourf[k] + idx;
+      xsimd::select(cover, *ch[k], vfloat::load_aligned(f)).store_aligned(f);
+    }
+  }
+}
+
+/// The exact edge functions of a triangle over one tile: E_k at tile pixel (x, y),
+/// sampled as the tile context says, is t_k + a_k x + b_k y (a_k = 256 A_k, b_k =
+/// 256 B_k). Every term is an integer below 2^50 (fixed_point.h: |A|, |B| <= 2^24
+/// with the clipper's margin, |C| <= 2^48), so double holds it exactly.
+struct TileEdges {
+  double t[3], a[3], b[3];
+};
+template <int N>
+inline TileEdges tile_edges(const TriSetup<N>& t, const TileContext& tc) {
+  TileEdges te;
+  for (int k = 0; k < 3; ++k) {
+    const int64_t A = t.edge.A[k], B = t.edge.B[k];
+    const int64_t e =
+        t.e_centre[k] + A * (tc.sample_x + int64_t(kSubPixel) * tc.x0) + B * (tc.sample_y + int64_t(kSubPixel) * tc.y0);
+    RASTER_ASSERT(e > -(int64_t(1) << 53) && e < (int64_t(1) << 53));
+    te.t[k] = double(e), te.a[k] = double(A * kSubPixel), te.b[k] = double(B * kSubPixel);
+  }
+  return te;
+}
+
+/// Each lane's triangle's vertex attributes and gradients (setup.h): broadcast from
+/// one triangle (forward shading) or gathered per lane (deferred shading).
+template <int N, int K>
+struct LaneAttrs {
+  vfloat inv_w[3];
+  vfloat v[N > 0 ? N : 1][3];
+  vfloat wdx, wdy;                                // gradient of 1/w, per pixel
+  vfloat vdx[K > 0 ? K : 1], vdy[K > 0 ? K : 1];  // gradients of varying/w
+  vfloat area;
+};
+
+template <int N, int K>
+[[gnu::always_inline]] inline LaneAttrs<N, K> broadcast_attrs(const TriSetup<N>& t) {
+  LaneAttrs<N, K> p;
+  for (int k = 0; k < 3; ++k) p.inv_w[k] = vfloat(t.inv_w[k]);
+  for (int i = 0; i < N; ++i)
+    for (int k = 0; k < 3; ++k) p.v[i][k] = vfloat(t.var[i][k]);
+  p.wdx = vfloat(t.w.qx), p.wdy = vfloat(t.w.qy);
+  for (int i = 0; i < K; ++i) p.vdx[i] = vfloat(t.v[i].qx), p.vdy[i] = vfloat(t.v[i].qy);
+  p.area = vfloat(t.area);
+  return p;
+}
+
+/// The edge functions of the lanes at tile-relative pixels (x, y), each lane's from
+/// its triangle's TileEdges (t, a, b per edge), rounded to float: the barycentric
+/// weights times the area.
+[[gnu::always_inline]] inline void edge_values(const LaneDoubles (&t)[3], const LaneDoubles (&a)[3],
+                                               const LaneDoubles (&b)[3], const vfloat& px, const vfloat& py,
+                                               vfloat (&e)[3]) {
+  const LaneDoubles x = LaneDoubles::from(px), y = LaneDoubles::from(py);
+  for (int k = 0; k < 3; ++k) e[k] = fma(a[k], x, fma(b[k], y, t[k])).to_float();
+}
+[[gnu::always_inline]] inline void edge_values(const TileEdges& te, const vfloat& px, const vfloat& py,
+                                               vfloat (&e)[3]) {
+  LaneDoubles t[3], a[3], b[3];
+  for (int k = 0; k < 3; ++k)
+    t[k] = LaneDoubles::broadcast(te.t[k]), a[k] = LaneDoubles::broadcast(te.a[k]),
+    b[k] = LaneDoubles::broadcast(te.b[k]);
+  edge_values(t, a, b, px, py, e);
+}
+
+/// Interpolates and shades the lanes in `cover` whose edge functions are e (see
+/// edge_values); returns their colours.
+template <class P, int N, bool kRef>
+[[gnu::always_inline]] inline auto shade_at(const P& prog, const LaneAttrs<N, P::kDerivatives>& pl,
+                                            const TileContext& tc, const vfloat (&e)[3], vmask cover) {
+  constexpr int K = P::kDerivatives;
+  // Perspective barycentrics l_k = p_k / (p_0 + p_1 + p_2), p_k = E_k / w_k.
+  const vfloat p0 = e[0] * pl.inv_w[0], p1 = e[1] * pl.inv_w[1], p2 = e[2] * pl.inv_w[2];
+  const vfloat qsum = (p0 + p1) + p2;
+  const vfloat r = vfloat(1.f) / qsum;
+  vfloat l0 = p0 * r, l1 = p1 * r, l2 = p2 * r;
+  vfloat wv = pl.area * r;  // w = 1 / q = area / (p_0 + p_1 + p_2)
+  // A covered lane has qsum > 0 (one E_k >= area / 3) unless every 1/w_k is below
+  // about 2^-126; such a lane, or a helper lane outside the triangle where the sum
+  // is <= 0, takes vertex 0's values (0 * inf = NaN otherwise: a fuzzer finding).
+  // (a branch, not selects per packet: it is rarely taken)
+  const vmask lost = !(qsum >= vfloat(0x1p-126f));
+  if (xsimd::any(lost)) [[unlikely]] {
+    l0 = xsimd::select(lost, vfloat(1.f), l0);
+    l1 = xsimd::select(lost, vfloat(0.f), l1), l2 = xsimd::select(lost, vfloat(0.f), l2);
+    wv = xsimd::select(lost, vfloat(1.f) / pl.inv_w[0], wv);
+  }
+  vfloat v[N > 0 ? N : 1];
+  vfloat dvdx[K > 0 ? K : 1], dvdy[K > 0 ? K : 1];
+  // Anchored at the lane's heaviest vertex m (l_m >= 1/3): v = v_m + sum_k l_k (v_k -
+  // v_m) is exact where a varying is constant and at the vertices, and its error
+  // stays a small multiple of sum_k l_k |v_k| (|v_m| is at most 3 times it).
+  const vmask m1 = (l1 > l0) && (l1 >= l2), m2 = (l2 > l0) && (l2 > l1);
+  for (int i = 0; i < N; ++i) {
+    const vfloat* vk = pl.v[i];
+    const vfloat vm = xsimd::select(m2, vk[2], xsimd::select(m1, vk[1], vk[0]));
+    v[i] = xsimd::fma(l2, vk[2] - vm, xsimd::fma(l1, vk[1] - vm, xsimd::fma(l0, vk[0] - vm, vm)));
+  }
+  const vfloat dscale = wv * vfloat(tc.derivative_scale);
+  for (int i = 0; i < K; ++i) {
+    dvdx[i] = xsimd::fnma(v[i], pl.wdx, pl.vdx[i]) * dscale;
+    dvdy[i] = xsimd::fnma(v[i], pl.wdy, pl.vdy[i]) * dscale;
+  }
+  auto c = call_fragment(prog, v, dvdx, dvdy, cover);
+  if constexpr (kRef) shade_lanes_double<P, N, K>(prog, v, dvdx, dvdy, cover, c);
+  return c;
+}
+
+/// The edge functions of the lanes of the packet at tile-relative (px, py).
+[[gnu::always_inline]] inline void packet_edge_values(const TileEdges& te, int px, int py, vfloat (&e)[3]) {
+  edge_values(te, vfloat(float(px)) + lane_dx(), vfloat(float(py)) + lane_dy(), e);
+}
+
+/// Interpolates, shades and writes the colour of the lanes in `cover` of the 4x2
+/// packet at tile-relative (px, py).
+/// e: the lanes' edge functions (edge_values).
+template <class P, int N, bool kFloat, bool kRef>
+[[gnu::always_inline]] inline void shade_lanes(const P& prog, const LaneAttrs<N, P::kDerivatives>& pl,
+                                               const TileContext& tc, const vfloat (&e)[3], int px, int py,
+                                               vmask cover) {
+  TileBuffers& tb = *tc.tb;
+  const int idx = tile_index(px, py);
+  auto c = shade_at<P, N, kRef>(prog, pl, tc, e, cover);
 
   // Write under the mask.
   const vimask icover = xsimd::bool_cast(cover);
