@@ -8,11 +8,14 @@
 // glGenerateMipmap, then the main view) followed by glFinish(). Ours: a frame of
 // scenes::render_quality, as raster-render times it, for each `--ours` setting (the
 // seed-equivalent default, or knobs such as adaptive supersampling). Frame i of the
-// timed run is at time t + i/60, after `--warmup` untimed frames at t; the renderers
-// take turns frame by frame, so a slow spell of this shared machine falls on all of
-// them (each frame then starts with the caches the other left; `--sequential` times
-// each renderer's frames in one run instead); median, min and max in milliseconds
-// are reported.
+// timed run is at time t + i/60, after `--warmup` untimed frames at t. By default the
+// renderers take turns frame by frame, so a slow spell of this shared machine falls on
+// all of them (each frame then starts with the caches the other left). `--turns N`
+// takes turns by runs instead, as issue 19's table is measured: in each of N turns
+// every renderer renders its warm-up and timed frames in one run, and each renderer's
+// fastest turn (the lowest median) is reported (llvmpipe's frame time is bimodal from
+// run to run on this machine; its fast mode is the anchor). Median, min and max in
+// milliseconds are reported, with every turn's median.
 // llvmpipe's worker count is LP_NUM_THREADS (set from --threads before EGL is
 // touched); llvmpipe's vertex processing and binning run on the calling thread on top
 // of its LP_NUM_THREADS rasterizer threads.
@@ -23,7 +26,12 @@
 // project's cameras), the same texels (the project's procedural textures and their
 // mip levels uploaded level by level) with GLSL ES versions of the project's programs
 // (shading/*.h); the per-frame env cube map is mip-mapped by glGenerateMipmap, as
-// three.js does. Output: one JSON line per scene and setting on stdout.
+// three.js does. Output: one JSON line per scene and setting on stdout, recording
+// the date, GL_RENDERER, GL_VERSION and the Mesa version in it, the CPUs the process
+// may run on (taskset), and `--tag key=value` pairs (run_table.sh adds the commit).
+// Which Mesa: the one the dynamic loader and glvnd find; fetch_mesa.sh's environment
+// selects Mesa 25 of bookworm-backports, and `--expect-mesa 25.0.7` refuses any other.
+#include <sched.h>
 #include <tbb/info.h>
 
 #include <CLI/CLI.hpp>
@@ -33,6 +41,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <functional>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
@@ -79,6 +88,9 @@ struct Options {
   std::string out_dir;
   std::vector<std::string> ours{"seed"};  // settings of our renderer (parse_ours)
   bool sequential = false;                // time each renderer's frames in one run, not in turns
+  int turns = 0;                          // > 0: turns of runs, each renderer's fastest reported
+  std::string expect_mesa;                // GL_VERSION's Mesa version must start with this
+  std::vector<std::string> tags;          // key=value pairs copied into every record
 };
 
 /// One setting of our renderer: a comma-separated list of raster-render's knobs,
@@ -790,8 +802,17 @@ std::unique_ptr<GlScene> make_gl_scene(const std::string& name, const SceneKnobs
 // ---------------------------------------------------------------------------------
 
 struct FrameTimes {
-  double median = 0, min = 0, max = 0;
+  double median = 0, min = 0, max = 0;  // of the fastest turn when taking turns by runs
+  std::vector<double> turn_medians;     // every turn's median, in order (one without turns)
 };
+
+/// Median, min and max of `ms` (sorted in place).
+FrameTimes summarize(std::vector<double>& ms) {
+  std::sort(ms.begin(), ms.end());
+  const size_t n = ms.size();
+  const double median = n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]);
+  return {median, ms.front(), ms.back(), {median}};
+}
 
 /// `warmup` untimed frames of each renderer at t, then `frames` timed rounds: in
 /// round i every renderer renders its frame at t + i/60, one after the other, so that
@@ -800,30 +821,97 @@ struct FrameTimes {
 /// Taking turns, each frame starts with the caches the other renderer left (and
 /// llvmpipe's or our idle workers to wake): sequential = true times each renderer's
 /// warm-up and frames in one run instead, the others' afterwards.
+/// turns > 0 takes turns by runs: `turns` times, every renderer in order renders
+/// `warmup` untimed frames and `frames` timed ones; each renderer's turn with the
+/// lowest median is returned, with all turns' medians (sequential is turns = 1).
 std::vector<FrameTimes> time_frames(int warmup, int frames, double t,
-                                    const std::vector<std::function<void(double)>>& renderers, bool sequential) {
+                                    const std::vector<std::function<void(double)>>& renderers, bool sequential,
+                                    int turns) {
   std::vector<std::vector<double>> ms(renderers.size());
   const auto timed = [&](size_t k, int i) {
     const auto t0 = std::chrono::steady_clock::now();
     renderers[k](t + i / 60.0);
     ms[k].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   };
-  if (sequential) {
-    for (size_t k = 0; k < renderers.size(); ++k) {
-      for (int i = 0; i < warmup; ++i) renderers[k](t);
-      for (int i = 0; i < frames; ++i) timed(k, i);
+  if (sequential) turns = 1;
+  if (turns > 0) {
+    std::vector<FrameTimes> best(renderers.size());
+    for (int turn = 0; turn < turns; ++turn) {
+      for (size_t k = 0; k < renderers.size(); ++k) {
+        ms[k].clear();
+        for (int i = 0; i < warmup; ++i) renderers[k](t);
+        for (int i = 0; i < frames; ++i) timed(k, i);
+        FrameTimes run = summarize(ms[k]);
+        std::vector<double> medians = std::move(best[k].turn_medians);
+        medians.push_back(run.median);
+        if (turn == 0 || run.median < best[k].median) best[k] = run;
+        best[k].turn_medians = std::move(medians);
+      }
     }
-  } else {
-    for (const auto& frame : renderers)
-      for (int i = 0; i < warmup; ++i) frame(t);
-    for (int i = 0; i < frames; ++i)
-      for (size_t k = 0; k < renderers.size(); ++k) timed(k, i);
+    return best;
   }
+  for (const auto& frame : renderers)
+    for (int i = 0; i < warmup; ++i) frame(t);
+  for (int i = 0; i < frames; ++i)
+    for (size_t k = 0; k < renderers.size(); ++k) timed(k, i);
   std::vector<FrameTimes> out;
-  for (auto& m : ms) {
-    std::sort(m.begin(), m.end());
-    const size_t n = m.size();
-    out.push_back({n % 2 ? m[n / 2] : 0.5 * (m[n / 2 - 1] + m[n / 2]), m.front(), m.back()});
+  for (auto& m : ms) out.push_back(summarize(m));
+  return out;
+}
+
+/// "25.0.7-2~bpo12+1" out of GL_VERSION ("OpenGL ES 3.2 Mesa 25.0.7-2~bpo12+1"):
+/// the word after "Mesa ", or "" when GL_VERSION names no Mesa.
+std::string mesa_version(const std::string& gl_version) {
+  const size_t at = gl_version.find("Mesa ");
+  if (at == std::string::npos) return "";
+  const size_t from = at + 5;
+  return gl_version.substr(from, gl_version.find(' ', from) - from);
+}
+
+/// The CPUs this process may run on (as taskset -c sets them), e.g. "0" or "0-1".
+std::string cpu_list() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return "";
+  std::string out;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (!CPU_ISSET(c, &set)) continue;
+    int last = c;
+    while (last + 1 < CPU_SETSIZE && CPU_ISSET(last + 1, &set)) ++last;
+    out += (out.empty() ? "" : ",") + std::to_string(c) + (last > c ? "-" + std::to_string(last) : "");
+    c = last;
+  }
+  return out;
+}
+
+/// Now, UTC, as 2026-12-22T11:42:05Z.
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+/// `--tag key=value` pairs; a key must be new to the record and not given twice.
+std::vector<std::pair<std::string, std::string>> parse_tags(const std::vector<std::string>& tags) {
+  static const char* const kReserved[] = {"date",          "scene",      "width",        "height",   "threads",
+                                          "cpus",          "frames",     "warmup",       "turns",    "timing",
+                                          "gl_renderer",   "gl_version", "mesa_version", "speedup",  "frac_within_1",
+                                          "frac_within_4", "rms",        "max_abs",      "flip_mean"};
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const std::string& tag : tags) {
+    const size_t eq = tag.find('=');
+    const std::string key = tag.substr(0, std::min(eq, tag.size()));
+    if (eq == std::string::npos || key.empty())
+      throw std::invalid_argument("--tag '" + tag + "': expected key=value (e.g. commit=abc1234)");
+    if (std::find(std::begin(kReserved), std::end(kReserved), key) != std::end(kReserved) ||
+        key.rfind("llvmpipe_", 0) == 0 || key.rfind("ours_", 0) == 0)
+      throw std::invalid_argument("--tag '" + tag + "': key '" + key + "' is one of the record's own fields");
+    for (const auto& kv : out)
+      if (kv.first == key) throw std::invalid_argument("--tag '" + tag + "': key '" + key + "' given twice");
+    out.emplace_back(key, tag.substr(eq + 1));
   }
   return out;
 }
@@ -860,6 +948,10 @@ int run(const Options& o) {
   if (o.frames < 1) throw std::invalid_argument("--frames must be at least 1");
   if (o.warmup < 0) throw std::invalid_argument("--warmup must be >= 0");
   if (o.threads < 0) throw std::invalid_argument("--threads must be >= 1 (or 0 for all cores)");
+  if (o.turns < 0) throw std::invalid_argument("--turns must be >= 1 (or 0 to take turns frame by frame)");
+  if (o.sequential && o.turns > 1)
+    throw std::invalid_argument("--sequential is --turns 1; given with --turns " + std::to_string(o.turns));
+  const auto tags = parse_tags(o.tags);
   if (o.cube_size < 1 || o.cube_size > textures::kMaxTextureSize)
     throw std::invalid_argument("--cube-size must be in 1.." + std::to_string(textures::kMaxTextureSize));
   const std::vector<std::string> names = selected_scenes(o.scenes);
@@ -884,7 +976,12 @@ int run(const Options& o) {
 
   glbench::HeadlessContext context;
   const std::string glRenderer = context.renderer();
-  std::fprintf(stderr, "GL_RENDERER: %s\n", glRenderer.c_str());
+  const std::string glVersion = context.version();
+  const std::string mesa = mesa_version(glVersion);
+  std::fprintf(stderr, "GL_RENDERER: %s\nGL_VERSION: %s\n", glRenderer.c_str(), glVersion.c_str());
+  if (!o.expect_mesa.empty() && mesa.rfind(o.expect_mesa, 0) != 0)
+    throw GlUnavailable("--expect-mesa " + o.expect_mesa + ": GL_VERSION is '" + glVersion +
+                        "' (for Mesa 25 run with the environment bench/llvmpipe/fetch_mesa.sh prints)");
   if (glRenderer.find("llvmpipe") == std::string::npos)
     std::fprintf(stderr, "warning: GL_RENDERER is not llvmpipe: the GL figures are not llvmpipe's\n");
   GLint max_cube = 0;
@@ -916,7 +1013,7 @@ int run(const Options& o) {
       frames.push_back([&, k](double t) {
         scenes::render_quality(*our_scenes[k], renderer, our_images[k], t, settings[k].quality);
       });
-    const std::vector<FrameTimes> times = time_frames(o.warmup, o.frames, o.time, frames, o.sequential);
+    const std::vector<FrameTimes> times = time_frames(o.warmup, o.frames, o.time, frames, o.sequential, o.turns);
     glFrame(o.time);
     glbench::check_gl(("rendering scene " + name).c_str());
     scenes::FrameImage glImage(o.width, o.height, false);
@@ -933,12 +1030,20 @@ int run(const Options& o) {
       if (!o.out_dir.empty()) scenes::write_image(image_path(k ? "ours" + std::to_string(k) : "ours", name), ours);
       const FrameTimes& mine = times[k + 1];
       nlohmann::ordered_json j;
+      j["date"] = utc_now();
+      for (const auto& [key, value] : tags) j[key] = value;
       j["scene"] = name;
       j["width"] = o.width;
       j["height"] = o.height;
       j["threads"] = threads;
+      j["cpus"] = cpu_list();
       j["frames"] = o.frames;
+      j["warmup"] = o.warmup;
+      j["timing"] = o.turns > 0 || o.sequential ? "turns" : "interleaved";
+      j["turns"] = o.sequential ? 1 : o.turns;
       j["gl_renderer"] = glRenderer;
+      j["gl_version"] = glVersion;
+      j["mesa_version"] = mesa;
       j["llvmpipe_float_sampling"] = o.float_sampling;
       j["ours_setting"] = settings[k].spec;
       j["llvmpipe_ms_median"] = gl.median;
@@ -947,6 +1052,8 @@ int run(const Options& o) {
       j["ours_ms_median"] = mine.median;
       j["ours_ms_min"] = mine.min;
       j["ours_ms_max"] = mine.max;
+      j["llvmpipe_ms_turns"] = gl.turn_medians;
+      j["ours_ms_turns"] = mine.turn_medians;
       j["speedup"] = gl.median / mine.median;
       j["frac_within_1"] = d.frac_within_1;
       j["frac_within_4"] = d.frac_within_4;
@@ -995,7 +1102,17 @@ int main(int argc, char** argv) {
                  "fast-log2 (e.g. spp=4,adaptive); one JSON line per scene and setting")
       ->capture_default_str();
   app.add_flag("--sequential", o.sequential,
-               "Time each renderer's frames in one run (llvmpipe's, then each setting's) instead of in turns");
+               "Time each renderer's frames in one run (llvmpipe's, then each setting's) instead of in turns "
+               "(the same as --turns 1)");
+  app.add_option("--turns", o.turns,
+                 "Take turns by runs: N times, each renderer renders --warmup frames, then --frames timed ones; "
+                 "each renderer's fastest turn (lowest median) is reported, with every turn's median (0: turns "
+                 "frame by frame)")
+      ->capture_default_str();
+  app.add_option("--expect-mesa", o.expect_mesa,
+                 "Exit with code 2 unless GL_VERSION's Mesa version starts with this (e.g. 25.0.7: the environment "
+                 "of bench/llvmpipe/fetch_mesa.sh took effect)");
+  app.add_option("--tag", o.tags, "key=value copied into every JSON record (repeatable; e.g. commit=abc1234)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -51,10 +51,9 @@ class HeadlessContext {
   HeadlessContext& operator=(const HeadlessContext&) = delete;
 
   /// GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
-  std::string renderer() const {
-    const auto* s = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
-    return s ? s : "";
-  }
+  std::string renderer() const { return gl_string(GL_RENDERER); }
+  /// GL_VERSION, e.g. "OpenGL ES 3.2 Mesa 25.0.7-2~bpo12+1".
+  std::string version() const { return gl_string(GL_VERSION); }
 
  private:
   void init() {
@@ -103,6 +102,11 @@ class HeadlessContext {
     if (initialized_) eglTerminate(display_);
     initialized_ = false;
     eglReleaseThread();
+  }
+
+  static std::string gl_string(GLenum name) {
+    const auto* s = reinterpret_cast<const char*>(glGetString(name));
+    return s ? s : "";
   }
 
   static std::string eglErrorHex() {
