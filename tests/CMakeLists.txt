@@ -27,3 +27,7 @@ endif()
 # bytes as one sequential run; skipped (77) without GNU parallel.
 add_test(NAME farm_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/farm_test.sh $<TARGET_FILE:raster-render>)
 set_tests_properties(farm_test PROPERTIES LABELS scenes SKIP_RETURN_CODE 77 TIMEOUT 120)
+# The llvmpipe comparison's scripts (bench/llvmpipe): argument checks and table.py,
+# without the network (nothing is fetched) and without a GL.
+add_test(NAME llvmpipe_scripts_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/llvmpipe_scripts_test.sh)
+set_tests_properties(llvmpipe_scripts_test PROPERTIES LABELS bench SKIP_RETURN_CODE 77 TIMEOUT 60)
