@@ -2,6 +2,7 @@
 // interpolation, depth, determinism.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <glm/glm.hpp>
@@ -424,6 +425,55 @@ TEST(Raster, LinesAreOnePixelWideAndDepthTested) {
     }
   }
   EXPECT_EQ(red, 18);  // centres 2.5 .. 19.5; the rest is hidden by the triangle
+}
+
+// A line exactly between two rows or columns (a tie GL leaves to the implementation)
+// takes the lower GL window coordinate, as Mesa does: the left column; the larger image
+// row where rows run downwards, the smaller where they run upwards (FrameOptions::
+// rows_up, the cube faces). Ties off the boundary are not ties: 10.01 stays in row 10.
+TEST(Raster, LineTiesGoToTheLowerWindowCoordinate) {
+  Renderer r(1);
+  const int W = 40, H = 20;
+  // the rows (columns) a line from (ax, ay) to (bx, by) lights
+  const auto lit = [&](float ax, float ay, float bx, float by, bool rows_up, bool columns) {
+    std::vector<uint32_t> rgba(W * H);
+    Frame f;
+    raster::FrameOptions fo;
+    fo.rows_up = rows_up;
+    f.begin({W, H, rgba.data(), nullptr, nullptr}, {}, fo);
+    std::vector<ClipColour::Vertex> line{px(ax, ay, W, H, 0.f, 1, 0, 0), px(bx, by, W, H, 0.f, 1, 0, 0)};
+    std::vector<uint32_t> li{0, 1};
+    f.draw_lines(r, LineColour{}, std::span(line), std::span(li), DrawState{});
+    f.render(r);
+    std::vector<int> out;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x)
+        if ((rgba[y * W + x] & 0xFFFFFF) == 0xFFu) {
+          const int k = columns ? x : y;
+          if (std::find(out.begin(), out.end(), k) == out.end()) out.push_back(k);
+        }
+    return out;
+  };
+  using V = std::vector<int>;
+  EXPECT_EQ(lit(2.f, 10.f, 38.f, 10.f, false, false), V{10});  // rows down: the larger image row
+  EXPECT_EQ(lit(2.f, 10.f, 38.f, 10.f, true, false), V{9});    // rows up: the smaller
+  EXPECT_EQ(lit(2.f, 10.01f, 38.f, 10.01f, true, false), V{10});
+  EXPECT_EQ(lit(20.f, 2.f, 20.f, 18.f, false, true), V{19});  // columns: the left, either way
+  EXPECT_EQ(lit(20.f, 2.f, 20.f, 18.f, true, true), V{19});
+  // the reference path (the scalar loop) breaks ties alike
+  std::vector<uint32_t> a(W * H), b(W * H);
+  for (int k = 0; k < 2; ++k) {
+    Frame f;
+    raster::FrameOptions fo;
+    fo.rows_up = true;
+    fo.reference = k == 1;
+    f.begin({W, H, (k ? b : a).data(), nullptr, nullptr}, {}, fo);
+    std::vector<ClipColour::Vertex> line{px(2.f, 10.f, W, H, 0.f, 1, 0, 0), px(38.f, 10.f, W, H, 0.f, 1, 0, 0)};
+    std::vector<uint32_t> li{0, 1};
+    f.draw_lines(r, LineColour{}, std::span(line), std::span(li), DrawState{});
+    f.render(r);
+  }
+  EXPECT_EQ(a, b);
 }
 
 // DrawState::smooth_lines: each step covers the two pixels nearest the minor

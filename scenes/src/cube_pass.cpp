@@ -39,6 +39,7 @@ void render_cube_pass(raster::Renderer& r, textures::CubeMap& cube, std::array<r
     const int f = faces[k];
     raster::Frame& fr = *active[k];
     raster::FrameOptions o = options;
+    o.rows_up = kCubeFaceProjMirrors;  // row 0 of a face is t = 0, GL's window y = 0
     if (face_backgrounds) o.background = cube.face_texels(f, 0), o.background_stride = cube.row_stride(0);
     fr.begin(raster::RenderTarget{n, n, cube.face_texels(f, 0), nullptr, nullptr, cube.row_stride(0)}, clear, o);
     draw(CubeFacePass{f, proj * cube_face_view(f, centre), centre, fr});

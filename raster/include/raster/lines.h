@@ -30,6 +30,7 @@ struct LineSetup {
   float va[N > 0 ? N : 1], vb[N > 0 ? N : 1];
   int32_t minx, miny, maxx, maxy;  // pixel bounding box inside the image
   bool smooth = false;             // box-filtered across (DrawState::smooth_lines)
+  bool rows_up = false;            // the target's rows run with GL's window y (FrameOptions::rows_up)
 };
 
 /// What setup_line made of a segment.
@@ -40,7 +41,7 @@ enum class LineStatus : uint8_t { kDrawn, kOutside, kNonFinite };
 /// w, its pixel box (a pixel of margin) cut to the image.
 template <int N>
 LineStatus setup_line(const float* a_in, const float* b_in, const GuardBand& gb, int width, int height, bool smooth,
-                      LineSetup<N>& l) {
+                      bool rows_up, LineSetup<N>& l) {
   constexpr int S = 4 + N;
   float a[S], b[S];
   std::copy_n(a_in, S, a);
@@ -50,6 +51,7 @@ LineStatus setup_line(const float* a_in, const float* b_in, const GuardBand& gb,
   if (oa & ob) return LineStatus::kOutside;
   if ((oa | ob) && !clip_segment(a, b, S, oa | ob, gb)) return LineStatus::kOutside;
   l.smooth = smooth;
+  l.rows_up = rows_up;
   const WindowVertex wa = to_window(a, width, height);
   const WindowVertex wb = to_window(b, width, height);
   l.xa = wa.X * (1.f / kSubPixel);
@@ -73,6 +75,12 @@ LineStatus setup_line(const float* a_in, const float* b_in, const GuardBand& gb,
 }
 
 namespace detail {
+/// Whether the pixel of minor coordinate m is floor(m) rather than ceil(m) - 1: they
+/// differ only exactly on a pixel boundary, where GL's lower window coordinate wins
+/// (raster_line): the left column; the lower row, the larger image row unless the
+/// rows run upwards.
+inline bool line_floor_tie(bool xmajor, bool rows_up) { return xmajor && !rows_up; }
+
 /// Adaptive: whether line steps i..ie may draw a pixel that TileContext::refine
 /// samples, from the minor coordinates ma, mb of steps i and ie. The minor
 /// coordinate is monotonic in i, and a step draws rows (columns) floor(m) - 1 ...
@@ -100,6 +108,7 @@ void line_steps(const P& prog, const LineSetup<N>& l, const TileContext& tc, boo
   const vfloat zero(0.f), one(1.f);
   const vfloat m_base(xmajor ? l.ya : l.xa), m_step(xmajor ? dy : dx);
   const int m0 = xmajor ? tc.y0 : tc.x0, m1 = xmajor ? tc.y1 : tc.x1;  // the tile's minor range
+  const bool floor_tie = line_floor_tie(xmajor, l.rows_up);
   vfloat d[K];
   for (auto& v : d) v = zero;
   alignas(64) int32_t idx[kLanes];
@@ -113,7 +122,7 @@ void line_steps(const P& prog, const LineSetup<N>& l, const TileContext& tc, boo
     const vfloat u = (xsimd::to_float(ii) + vfloat(0.5f) - vfloat(a0)) / vfloat(len);
     const vfloat s = xsimd::select(u < zero, zero, xsimd::select(one < u, one, u));  // std::clamp
     const vfloat minor = m_base + s * m_step;
-    const vint j = xmajor ? xsimd::to_int(xsimd::floor(minor)) : xsimd::to_int(xsimd::ceil(minor)) - vint(1);
+    const vint j = floor_tie ? xsimd::to_int(xsimd::floor(minor)) : xsimd::to_int(xsimd::ceil(minor)) - vint(1);
     const vimask in = (ii <= vint(i1)) && (j >= vint(m0)) && (j <= vint(m1));
     if (xsimd::none(in)) continue;
     // the lanes' tile indices, those outside the tile at 0
@@ -157,7 +166,8 @@ void line_steps(const P& prog, const LineSetup<N>& l, const TileContext& tc, boo
 /// sharing an end point draw it once), and the minor coordinate picks the pixel it
 /// falls in; exactly on a pixel boundary (a tie GL leaves to the implementation) it
 /// goes to the pixel with the smaller GL window coordinate, as Mesa does: the left
-/// column, or the lower row (the larger image row: rows here run downwards).
+/// column, or the lower row (the larger image row where rows run downwards, the
+/// smaller in a pass whose rows run upwards, LineSetup::rows_up).
 ///
 /// A smooth line (LineSetup::smooth) is instead box-filtered across: at each step
 /// the two pixels whose centres are nearest the minor coordinate m get the weights
@@ -240,6 +250,7 @@ void raster_line(const P& prog, const LineSetup<N>& line, const TileContext& tc)
     }
     if (kWrite && depth) tb.depth[idx] = z;
   };
+  const bool floor_tie = detail::line_floor_tie(xmajor, l.rows_up);
   const auto minor_at = [&](int i) {  // as in the loop below
     const float s = std::clamp((float(i) + 0.5f - a0) / len, 0.f, 1.f);
     return xmajor ? l.ya + s * dy : l.xa + s * dx;
@@ -261,7 +272,7 @@ void raster_line(const P& prog, const LineSetup<N>& line, const TileContext& tc)
     }
     const float s = std::clamp((float(i) + 0.5f - a0) / len, 0.f, 1.f);  // line parameter
     const float minor = xmajor ? l.ya + s * dy : l.xa + s * dx;
-    const int j = xmajor ? static_cast<int>(std::floor(minor)) : static_cast<int>(std::ceil(minor)) - 1;
+    const int j = floor_tie ? static_cast<int>(std::floor(minor)) : static_cast<int>(std::ceil(minor)) - 1;
     const float z = l.za + s * (l.zb - l.za);
     if (!l.smooth) {
       const int x = xmajor ? i : j, y = xmajor ? j : i;

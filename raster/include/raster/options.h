@@ -83,6 +83,11 @@ struct FrameOptions {
   /// rendered with render() or render_frames(); begin() refuses it otherwise.
   const uint32_t* background = nullptr;
   int background_stride = 0;
+  /// The target's rows run with GL's window y (row 0 the bottom, as in a pass whose
+  /// projection mirrors y: the cube faces), not against it (row 0 the top of an image).
+  /// GL's rules are stated in window coordinates: a line exactly between two rows then
+  /// takes the smaller row instead of the larger (lines.h).
+  bool rows_up = false;
 };
 
 /// How one tile is sampled (Frame::shade_tile): which pixels, and where in them.

@@ -124,7 +124,7 @@ class Frame {
       if (i0 >= vertices.size() || i1 >= vertices.size()) continue;
       LineSetup<N> l;
       const LineStatus ls = setup_line<N>(&d.verts[size_t(i0) * S], &d.verts[size_t(i1) * S], gb, target_.width,
-                                          target_.height, st.smooth_lines, l);
+                                          target_.height, st.smooth_lines, options_.rows_up, l);
       if (ls == LineStatus::kNonFinite) ++counters_.non_finite;
       if (ls != LineStatus::kDrawn) continue;
       ch.prims.push_back(l);
