@@ -8,6 +8,7 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include "raster/pipeline.h"
@@ -425,6 +426,60 @@ TEST(Raster, LinesAreOnePixelWideAndDepthTested) {
     }
   }
   EXPECT_EQ(red, 18);  // centres 2.5 .. 19.5; the rest is hidden by the triangle
+}
+
+// A program that takes quad derivatives (kQuadDerivatives): red = the coarse dFdy of
+// v^2 for v = the window row y + 1/2 (interpolated), i.e. (t + 1.5)^2 - (t + 0.5)^2 =
+// 2 t + 2 for the quad's top row t, in units of 1/255: it shows which rows form quads.
+struct QuadRowProbe {
+  using Vertex = ClipColour::Vertex;
+  static constexpr int kVaryings = 3;
+  static constexpr int kDerivatives = 0;
+  static constexpr bool kQuadDerivatives = true;
+  void vertex(const Vertex& in, float clip[4], float* v) const { ClipColour{}.vertex(in, clip, v); }
+  template <class F>
+  ClipColour::Out<F> fragment(const F* v, const F*, const F*, float) const {
+    if constexpr (std::is_floating_point_v<F>) {
+      return {F(0), F(0), F(0), F(1)};
+    } else {
+      // lane 4 q + 2 dy + dx is pixel (dx, dy) of quad q (program.h)
+      alignas(64) float a[F::size], d[F::size];
+      (v[0] * v[0]).store_aligned(a);
+      for (size_t l = 0; l < F::size; ++l) d[l] = a[l / 4 * 4 + 2] - a[l / 4 * 4];
+      return {F::load_aligned(d) * F(1.f / 255.f), F(0), F(0), F(1)};
+    }
+  }
+};
+
+// GL pairs rows into quads from the window's bottom row (window y 0-1, 2-3, ...): at an
+// even height the image rows 0-1, 2-3, ...; at an odd height 1-2, 3-4, ... with row 0
+// paired with the row above the image (Frame::row_offset), forward and deferred alike.
+TEST(Raster, QuadsPairRowsFromTheWindowsBottomRow) {
+  Renderer r(2);
+  for (const int H : {40, 41, 91}) {
+    for (const auto shading : {raster::FrameOptions::Shading::kForward, raster::FrameOptions::Shading::kDeferred}) {
+      const int W = 16;
+      // a full-screen quad whose red varying is the window row coordinate
+      const std::vector<ClipColour::Vertex> v{px(0, 0, W, H, 0, 0), px(W, 0, W, H, 0, 0), px(W, H, W, H, 0, float(H)),
+                                              px(0, H, W, H, 0, float(H))};
+      const std::vector<uint32_t> idx{0, 1, 2, 0, 2, 3};
+      std::vector<uint32_t> rgba(size_t(W) * H);
+      Frame f;
+      raster::FrameOptions fo;
+      fo.shading = shading;
+      f.begin({W, H, rgba.data(), nullptr, nullptr}, {}, fo);
+      EXPECT_EQ(f.row_offset(), H & 1);
+      DrawState st;
+      st.cull = CullMode::kNone;
+      f.draw(r, QuadRowProbe{}, std::span(v), std::span(idx), st);
+      f.render(r);
+      for (int y = 0; y < H; ++y) {
+        const int top = (H & 1) ? y - ((y + 1) & 1) : y - (y & 1);  // the quad's top row
+        for (int x = 0; x < W; ++x)
+          ASSERT_EQ(int(rgba[size_t(y) * W + x] & 0xFFu), 2 * top + 2) << "H " << H << " y " << y << " x " << x;
+      }
+    }
+  }
 }
 
 // A line exactly between two rows or columns (a tie GL leaves to the implementation)

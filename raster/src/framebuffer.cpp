@@ -15,13 +15,17 @@ namespace {
 struct RowOrder {
   static constexpr uint32_t get(uint32_t i, uint32_t) { return (i & 1) | ((i & 2) << 1) | ((i & 4) >> 1); }
 };
+
+// A tile's first row inside the image: 1 for the top tiles of a grid that starts a
+// row above it (Frame::row_offset), else 0.
+int first_row(int y0) { return y0 < 0 ? -y0 : 0; }
 }  // namespace
 
 void fill_tile(const RenderTarget& target, const ClearValues& cv, int x0, int y0, bool colour) {
   const int w = std::min(kTileSize, target.width - x0);
   const int h = std::min(kTileSize, target.height - y0);
   const uint32_t c8 = pack_rgba8(cv.colour);
-  for (int y = 0; y < h; ++y) {
+  for (int y = first_row(y0); y < h; ++y) {
     if (!colour) {
       if (target.depth) std::fill_n(target.depth + size_t(y0 + y) * target.width + x0, w, cv.depth);
       continue;
@@ -40,12 +44,13 @@ void load_tile(TileBuffers& tb, const Rgba8Image& image, int x0, int y0) {
   const int h = std::min(kTileSize, image.height - y0);
   const size_t stride8 = image.stride;
   const auto perm = xsimd::make_batch_constant<vuint, RowOrder>();  // its own inverse
+  const int ys = first_row(y0);
   for (int py = 0; py < h; py += 2) {
-    const uint32_t* row0 = image.texels + size_t(y0 + py) * stride8 + x0;
-    const uint32_t* row1 = py + 1 < h ? row0 + stride8 : nullptr;
+    const uint32_t* row0 = py >= ys ? image.texels + size_t(y0 + py) * stride8 + x0 : nullptr;
+    const uint32_t* row1 = py + 1 < h ? image.texels + size_t(y0 + py + 1) * stride8 + x0 : nullptr;
     for (int px = 0; px < w; px += 4) {
       uint32_t* dst = tb.colour8 + tile_index(px, py);
-      if (row1 && px + 4 <= w) {  // a whole packet: two 16-byte rows
+      if (row0 && row1 && px + 4 <= w) {  // a whole packet: two 16-byte rows
         alignas(32) uint32_t lanes[kLanes];
         std::memcpy(lanes, row0 + px, 16);
         std::memcpy(lanes + 4, row1 + px, 16);
@@ -55,7 +60,7 @@ void load_tile(TileBuffers& tb, const Rgba8Image& image, int x0, int y0) {
       alignas(32) uint32_t lanes[kLanes];
       vuint::load_aligned(dst).store_aligned(lanes);  // what lies outside stays
       const int n = std::min(4, w - px);
-      std::memcpy(lanes, row0 + px, 4 * size_t(n));
+      if (row0) std::memcpy(lanes, row0 + px, 4 * size_t(n));
       if (row1) std::memcpy(lanes + 4, row1 + px, 4 * size_t(n));
       xsimd::swizzle(vuint::load_aligned(lanes), perm).store_aligned(dst);
     }
@@ -65,7 +70,7 @@ void load_tile(TileBuffers& tb, const Rgba8Image& image, int x0, int y0) {
 void copy_tile(const Rgba8Image& image, const RenderTarget& target, int x0, int y0) {
   const int w = std::min(kTileSize, target.width - x0);
   const int h = std::min(kTileSize, target.height - y0);
-  for (int y = 0; y < h; ++y)
+  for (int y = first_row(y0); y < h; ++y)
     std::memcpy(target.rgba8 + size_t(y0 + y) * size_t(target.rgba8_stride()) + x0,
                 image.texels + size_t(y0 + y) * image.stride + x0, 4 * size_t(w));
 }
@@ -73,21 +78,22 @@ void copy_tile(const Rgba8Image& image, const RenderTarget& target, int x0, int 
 void write_tile(const TileBuffers& tb, const RenderTarget& target, int x0, int y0) {
   const int w = std::min(kTileSize, target.width - x0);
   const int h = std::min(kTileSize, target.height - y0);
+  const int ys = first_row(y0);
   if (target.rgba8) {
     const size_t stride8 = size_t(target.rgba8_stride());
     const auto perm = xsimd::make_batch_constant<vuint, RowOrder>();
     for (int py = 0; py < h; py += 2) {
-      uint32_t* row0 = target.rgba8 + size_t(y0 + py) * stride8 + x0;
-      uint32_t* row1 = py + 1 < h ? row0 + stride8 : nullptr;
+      uint32_t* row0 = py >= ys ? target.rgba8 + size_t(y0 + py) * stride8 + x0 : nullptr;
+      uint32_t* row1 = py + 1 < h ? target.rgba8 + size_t(y0 + py + 1) * stride8 + x0 : nullptr;
       for (int px = 0; px < w; px += 4) {
         alignas(32) uint32_t lanes[kLanes];
         xsimd::swizzle(vuint::load_aligned(tb.colour8 + tile_index(px, py)), perm).store_aligned(lanes);
         const int n = std::min(4, w - px);
         if (n == 4) {  // constant sizes: one 16-byte store per row
-          std::memcpy(row0 + px, lanes, 16);
+          if (row0) std::memcpy(row0 + px, lanes, 16);
           if (row1) std::memcpy(row1 + px, lanes + 4, 16);
         } else {
-          std::memcpy(row0 + px, lanes, 4 * size_t(n));
+          if (row0) std::memcpy(row0 + px, lanes, 4 * size_t(n));
           if (row1) std::memcpy(row1 + px, lanes + 4, 4 * size_t(n));
         }
       }
@@ -107,6 +113,7 @@ void write_tile(const TileBuffers& tb, const RenderTarget& target, int x0, int y
           for (int k = 0; k < 4; ++k) c[k] = _mm256_permutevar8x32_ps(_mm256_load_ps(tb.colourf[k] + idx), perm);
         const __m256 z = _mm256_permutevar8x32_ps(_mm256_load_ps(tb.depth + idx), perm);
         for (int row = 0; row < rows; ++row) {
+          if (py + row < ys) continue;
           const size_t o = size_t(y0 + py + row) * target.width + x0 + px;
           if (target.rgba32f) {
             __m128 r = row ? _mm256_extractf128_ps(c[0], 1) : _mm256_castps256_ps128(c[0]);
@@ -136,7 +143,7 @@ void write_tile(const TileBuffers& tb, const RenderTarget& target, int x0, int y
         const int idx = tile_index(px, py);
         for (int l = 0; l < kLanes; ++l) {
           const int x = px + kLaneX[l], y = py + kLaneY[l];
-          if (x >= w || y >= h) continue;
+          if (x >= w || y >= h || y < ys) continue;
           const size_t o = size_t(y0 + y) * target.width + x0 + x;
           if (target.rgba32f) {
             float* d = target.rgba32f + 4 * o;

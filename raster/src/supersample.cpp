@@ -22,6 +22,9 @@ void Frame::render_samples(Renderer& r, std::span<Frame* const> samples, const S
     if (f->target_.width != out.width || f->target_.height != out.height)
       throw std::invalid_argument("Frame::render_samples: the samples' sizes differ");
     if (!f->float_colour()) throw std::invalid_argument("Frame::render_samples: a sample shades 8-bit colours");
+    if (f->row_offset_ != 0)  // the resolve tiles from row 0
+      throw std::invalid_argument(
+          "Frame::render_samples: a sample's tile grid is shifted (FrameOptions::float_colour)");
   }
   if ((sums.add || !sums.resolve) && !sums.rgba)
     throw std::invalid_argument("Frame::render_samples: sums across calls need SampleSums::rgba");

@@ -11,7 +11,7 @@ namespace raster {
 
 bool Frame::shade_tile(int tile, TileBuffers& tb, DeferredTile& ds, const TileSample& s) const {
   const int tx = tile % tiles_x_, ty = tile / tiles_x_;
-  TileContext tc{&tb, tx * kTileSize, ty * kTileSize, 0, 0, options_.derivative_scale, &ds, s.refine, s.x,
+  TileContext tc{&tb, tx * kTileSize, ty * kTileSize - row_offset_, 0, 0, options_.derivative_scale, &ds, s.refine, s.x,
                  s.y, s.float_colour};
   const bool fc = float_colour() || s.float_colour;
   if (s.derivative_scale > 0.f) tc.derivative_scale = s.derivative_scale;
@@ -24,7 +24,7 @@ bool Frame::shade_tile(int tile, TileBuffers& tb, DeferredTile& ds, const TileSa
     if (draws_[i]->touches(tile)) empty = false, deferred |= draws_[i]->deferrable();
   if (empty) return false;
   clear_tile(tb, clear_, fc, deferred, s.refine);
-  if (options_.background) load_tile(tb, background(), tx * kTileSize, ty * kTileSize);
+  if (options_.background) load_tile(tb, background(), tc.x0, tc.y0);
   ds.reset();
   // Shade what the deferred draws won so far: before a forward draw (lines) and at
   // the end of the tile, so the order of the draws is kept.
@@ -41,7 +41,7 @@ bool Frame::shade_tile(int tile, TileBuffers& tb, DeferredTile& ds, const TileSa
 }
 
 void Frame::render_tile(int tile, TileBuffers& tb, DeferredTile& ds) const {
-  const int x0 = tile % tiles_x_ * kTileSize, y0 = tile / tiles_x_ * kTileSize;
+  const int x0 = tile % tiles_x_ * kTileSize, y0 = tile / tiles_x_ * kTileSize - row_offset_;
   const bool touched = shade_tile(tile, tb, ds);
   if (touched)
     write_tile(tb, target_, x0, y0);

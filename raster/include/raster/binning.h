@@ -75,6 +75,7 @@ struct BinTarget {
   CullMode cull;
   bool conservative;  ///< boxes for sample offsets (FrameOptions::sample_offsets)
   int tiles, tiles_x;
+  int row_offset;  ///< Frame::row_offset: tile rows start this many rows above the image
 };
 
 /// Sets up one triangle (window-space vertices of S = 4 + N floats) into ch.
@@ -83,7 +84,7 @@ inline void emit_triangle(const float* const v[3], const BinTarget& bt, Chunk<Tr
   TriSetup<N> t;
   if (!setup_triangle<N>(v, bt.width, bt.height, bt.cull, t, bt.conservative)) return;
   ch.prims.push_back(t);
-  push_tile_box(ch.boxes, t.edge.minx, t.edge.miny, t.edge.maxx, t.edge.maxy);
+  push_tile_box(ch.boxes, t.edge.minx, t.edge.miny + bt.row_offset, t.edge.maxx, t.edge.maxy + bt.row_offset);
 }
 
 /// Triangles t0..t1 of indices (three each) over verts (clip-space positions and

@@ -59,14 +59,23 @@ class Frame {
     target_ = target;
     clear_ = clear;
     options_ = options;
+    // GL pairs rows into 2x2 quads from the window's bottom row: at an odd height, the
+    // image rows 1-2, 3-4, ... (row 0 alone). The tile grid starts one row above the
+    // image then, so that the packets' quads are GL's (the quad derivatives of
+    // programs that take them, lanes::quad_dfdx_coarse, differ otherwise). Frames
+    // whose rows already run upwards (FrameOptions::rows_up) need no shift; sample and
+    // supersample frames keep row 0 (their resolve and PixelMask tile from row 0).
+    row_offset_ = (target.height & 1) && !options.rows_up && !options.sample_offsets && !options.float_colour ? 1 : 0;
     tiles_x_ = (target.width + kTileSize - 1) / kTileSize;
-    tiles_y_ = (target.height + kTileSize - 1) / kTileSize;
+    tiles_y_ = (target.height + row_offset_ + kTileSize - 1) / kTileSize;
     used_ = 0;
     counters_ = {};
   }
 
   const RenderTarget& target() const { return target_; }
   int tiles() const { return tiles_x_ * tiles_y_; }
+  /// Rows the tile grid starts above the image: 0, or 1 at an odd height (begin()).
+  int row_offset() const { return row_offset_; }
   const FrameCounters& counters() const { return counters_; }
   const FrameOptions& options() const { return options_; }
 
@@ -81,7 +90,8 @@ class Frame {
     const size_t nchunks = (ntri + kChunkSize - 1) / kChunkSize;
     d.chunks.resize(nchunks);
     std::atomic<int64_t> non_finite{0}, clipped{0}, rasterized{0}, box_area{0};
-    const detail::BinTarget bt{target_.width, target_.height, st.cull, options_.sample_offsets, tiles(), tiles_x_};
+    const detail::BinTarget bt{target_.width, target_.height, st.cull,    options_.sample_offsets,
+                               tiles(),       tiles_x_,       row_offset_};
     // per frame, for TSan: frames may record at once (e.g. cube faces)
     const void* const token = this;
     auto chunk_body = [&](size_t c) {
@@ -128,7 +138,7 @@ class Frame {
       if (ls == LineStatus::kNonFinite) ++counters_.non_finite;
       if (ls != LineStatus::kDrawn) continue;
       ch.prims.push_back(l);
-      detail::push_tile_box(ch.boxes, l.minx, l.miny, l.maxx, l.maxy);
+      detail::push_tile_box(ch.boxes, l.minx, l.miny + row_offset_, l.maxx, l.maxy + row_offset_);
     }
     ch.bins.build(tiles(), ch.boxes, tiles_x_);
     counters_.lines += int64_t(nseg);
@@ -255,6 +265,7 @@ class Frame {
   ClearValues clear_{};
   FrameOptions options_{};
   int tiles_x_ = 0, tiles_y_ = 0;
+  int row_offset_ = 0;  ///< tile ty holds image rows ty * kTileSize - row_offset_ ...
   size_t used_ = 0;
   std::vector<std::unique_ptr<detail::DrawRecord>> draws_;
   FrameCounters counters_{};
