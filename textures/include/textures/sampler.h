@@ -17,9 +17,9 @@
 //
 // Robustness: every index is clamped before it is read, so any input (1e7, inf, NaN)
 // reads a valid texel; NaN coordinates read texel 0 of their row/column.
-// The filter and format are dispatched once per call (a switch to a template
-// instance); wrap modes are uniform branches inside. Call sample_t<> directly to pick
-// the instance at compile time.
+// The filter, format and the two wrap modes are dispatched once per call (a switch to
+// a template instance), so the per-texel arithmetic has no mode branches. Call
+// sample_t<> directly to pick the instance at compile time.
 #pragma once
 
 #include <algorithm>
@@ -64,34 +64,26 @@ namespace detail {
 
 /// Texel-space coordinate of texture coordinate u on an axis of `size` texels, first
 /// reduced to one period for the periodic modes (keeps precision for huge u).
-template <class F>
-inline F wrap_coord(Wrap w, F u, F size) {
-  switch (w) {
-    case Wrap::kRepeat:
-      return (u - lanes::floor(u)) * size;
-    case Wrap::kMirroredRepeat:
-      return (u - F(2.f) * lanes::floor(u * F(0.5f))) * size;
-    default:
-      return u * size;
-  }
+template <Wrap W, class F>
+inline F wrap_coord(F u, F size) {
+  if constexpr (W == Wrap::kRepeat)
+    return (u - lanes::floor(u)) * size;
+  else if constexpr (W == Wrap::kMirroredRepeat)
+    return (u - F(2.f) * lanes::floor(u * F(0.5f))) * size;
+  else
+    return u * size;
 }
 
 /// Integer texel coordinate i (as F, from a wrap_coord result: within one texel of the
 /// reduced period) to an index in [0, size-1]; NaN -> 0.
-template <class F>
-inline F wrap_texel(Wrap w, F i, F size) {
-  switch (w) {
-    case Wrap::kRepeat:
-      i = lanes::select(i < F(0.f), i + size, lanes::select(i >= size, i - size, i));
-      break;
-    case Wrap::kMirroredRepeat: {
-      const F two = size + size;
-      i = lanes::select(i < F(0.f), i + two, lanes::select(i >= two, i - two, i));
-      i = lanes::select(i >= size, two - F(1.f) - i, i);
-      break;
-    }
-    default:
-      break;
+template <Wrap W, class F>
+inline F wrap_texel(F i, F size) {
+  if constexpr (W == Wrap::kRepeat) {
+    i = lanes::select(i < F(0.f), i + size, lanes::select(i >= size, i - size, i));
+  } else if constexpr (W == Wrap::kMirroredRepeat) {
+    const F two = size + size;
+    i = lanes::select(i < F(0.f), i + two, lanes::select(i >= two, i - two, i));
+    i = lanes::select(i >= size, two - F(1.f) - i, i);
   }
   return lane::clamp_index(i, size - F(1.f));
 }
@@ -166,32 +158,32 @@ inline bool uniform_level(F x, int& level) {
   }
 }
 
-template <Format Fm, class F>
-inline Texel4<F> nearest_at(const Texture2D& t, const Sampler& s, F u, F v, const LevelParams<F>& L) {
+template <Format Fm, Wrap Ws, Wrap Wt, class F>
+inline Texel4<F> nearest_at(const Texture2D& t, F u, F v, const LevelParams<F>& L) {
   const auto& wi = L.wi;
   const auto& off = L.off;
   const F wf = L.wf, hf = L.hf;
-  const F x = wrap_texel(s.wrap_s, lanes::floor(wrap_coord(s.wrap_s, u, wf)), wf);
-  const F y = wrap_texel(s.wrap_t, lanes::floor(wrap_coord(s.wrap_t, v, hf)), hf);
+  const F x = wrap_texel<Ws>(lanes::floor(wrap_coord<Ws>(u, wf)), wf);
+  const F y = wrap_texel<Wt>(lanes::floor(wrap_coord<Wt>(v, hf)), hf);
   return fetch<Fm, F>(t, off + lane::to_index(y) * wi + lane::to_index(x));
 }
 
 /// Bilinear lookup on `level` (per lane), in storage units.
-template <Format Fm, class F>
-inline Texel4<F> bilinear_at(const Texture2D& t, const Sampler& s, F u, F v, const LevelParams<F>& L) {
+template <Format Fm, Wrap Ws, Wrap Wt, class F>
+inline Texel4<F> bilinear_at(const Texture2D& t, F u, F v, const LevelParams<F>& L) {
   using I = lane::IntOf<F>;
   const I& wi = L.wi;
   const I& off = L.off;
   const F wf = L.wf, hf = L.hf;
   // texel-space position relative to texel centres
-  const F x = wrap_coord(s.wrap_s, u, wf) - F(0.5f);
-  const F y = wrap_coord(s.wrap_t, v, hf) - F(0.5f);
+  const F x = wrap_coord<Ws>(u, wf) - F(0.5f);
+  const F y = wrap_coord<Wt>(v, hf) - F(0.5f);
   const F x0 = lanes::floor(x), y0 = lanes::floor(y);
   const F fx = lanes::clamp(x - x0, F(0.f), F(1.f)), fy = lanes::clamp(y - y0, F(0.f), F(1.f));
   // wrapped indices of the 2x2 footprint
-  const I i0 = lane::to_index(wrap_texel(s.wrap_s, x0, wf)), i1 = lane::to_index(wrap_texel(s.wrap_s, x0 + F(1.f), wf));
-  const I r0 = off + lane::to_index(wrap_texel(s.wrap_t, y0, hf)) * wi;
-  const I r1 = off + lane::to_index(wrap_texel(s.wrap_t, y0 + F(1.f), hf)) * wi;
+  const I i0 = lane::to_index(wrap_texel<Ws>(x0, wf)), i1 = lane::to_index(wrap_texel<Ws>(x0 + F(1.f), wf));
+  const I r0 = off + lane::to_index(wrap_texel<Wt>(y0, hf)) * wi;
+  const I r1 = off + lane::to_index(wrap_texel<Wt>(y0 + F(1.f), hf)) * wi;
   const Texel4<F> c00 = fetch<Fm, F>(t, r0 + i0), c10 = fetch<Fm, F>(t, r0 + i1);
   const Texel4<F> c01 = fetch<Fm, F>(t, r1 + i0), c11 = fetch<Fm, F>(t, r1 + i1);
   return lerp4(lerp4(c00, c10, fx), lerp4(c01, c11, fx), fy);
@@ -199,16 +191,17 @@ inline Texel4<F> bilinear_at(const Texture2D& t, const Sampler& s, F u, F v, con
 
 }  // namespace detail
 
-/// Lookup with filter Fl on a texture of format Fm at level of detail `lod`
-/// (ignored unless Fl is Trilinear).
-template <Filter Fl, Format Fm, class F>
+/// Lookup with filter Fl and wrap modes Ws (along u), Wt (along v) on a texture of
+/// format Fm at level of detail `lod` (ignored unless Fl is Trilinear). Of the
+/// sampler, only max_lod is read: the modes are the template's.
+template <Filter Fl, Format Fm, Wrap Ws, Wrap Wt, class F>
 inline lanes::Rgba<F> sample_t(const Texture2D& t, const Sampler& s, F u, F v, F lod) {
   using detail::level_params;
   using detail::level_params_uniform;
   if constexpr (Fl == Filter::kNearest) {
-    return detail::to_rgba<Fm, F>(detail::nearest_at<Fm, F>(t, s, u, v, level_params_uniform<F>(t, 0)));
+    return detail::to_rgba<Fm, F>(detail::nearest_at<Fm, Ws, Wt, F>(t, u, v, level_params_uniform<F>(t, 0)));
   } else if constexpr (Fl == Filter::kBilinear) {
-    return detail::to_rgba<Fm, F>(detail::bilinear_at<Fm, F>(t, s, u, v, level_params_uniform<F>(t, 0)));
+    return detail::to_rgba<Fm, F>(detail::bilinear_at<Fm, Ws, Wt, F>(t, u, v, level_params_uniform<F>(t, 0)));
   } else {
     // pick the two levels and the blend factor
     const float max_ls = std::min(float(t.levels() - 1), std::max(s.max_lod, 0.f));
@@ -220,34 +213,56 @@ inline lanes::Rgba<F> sample_t(const Texture2D& t, const Sampler& s, F u, F v, F
     int lvl;
     if (detail::uniform_level(l0, lvl)) {
       // common case: one level pair for the whole packet, no table gathers
-      const detail::Texel4<F> a = detail::bilinear_at<Fm, F>(t, s, u, v, level_params_uniform<F>(t, lvl));
+      const detail::Texel4<F> a = detail::bilinear_at<Fm, Ws, Wt, F>(t, u, v, level_params_uniform<F>(t, lvl));
       if (!two) return detail::to_rgba<Fm, F>(a);
       const int lvl1 = std::min(lvl + 1, int(max_ls));
-      const detail::Texel4<F> b = detail::bilinear_at<Fm, F>(t, s, u, v, level_params_uniform<F>(t, lvl1));
+      const detail::Texel4<F> b = detail::bilinear_at<Fm, Ws, Wt, F>(t, u, v, level_params_uniform<F>(t, lvl1));
       return detail::to_rgba<Fm, F>(detail::lerp4(a, b, f));
     }
-    const detail::Texel4<F> a = detail::bilinear_at<Fm, F>(t, s, u, v, level_params<F>(t, lane::to_index(l0)));
+    const detail::Texel4<F> a = detail::bilinear_at<Fm, Ws, Wt, F>(t, u, v, level_params<F>(t, lane::to_index(l0)));
     if (!two) return detail::to_rgba<Fm, F>(a);
     const detail::Texel4<F> b =
-        detail::bilinear_at<Fm, F>(t, s, u, v, level_params<F>(t, lane::to_index(lanes::min(l0 + F(1.f), max_l))));
+        detail::bilinear_at<Fm, Ws, Wt, F>(t, u, v, level_params<F>(t, lane::to_index(lanes::min(l0 + F(1.f), max_l))));
     return detail::to_rgba<Fm, F>(detail::lerp4(a, b, f));
   }
 }
 
+namespace detail {
+/// fn.template operator()<W>() for the mode w (a switch once per call).
+template <class Fn>
+inline decltype(auto) with_wrap(Wrap w, const Fn& fn) {
+  switch (w) {
+    case Wrap::kRepeat:
+      return fn.template operator()<Wrap::kRepeat>();
+    case Wrap::kMirroredRepeat:
+      return fn.template operator()<Wrap::kMirroredRepeat>();
+    default:
+      return fn.template operator()<Wrap::kClampToEdge>();
+  }
+}
+
+/// sample_t for the sampler's wrap modes, filter Fl and the texture's format.
+template <Filter Fl, class F>
+inline lanes::Rgba<F> sample_modes(const Texture2D& t, const Sampler& s, F u, F v, F lod) {
+  return with_wrap(s.wrap_s, [&]<Wrap Ws>() {
+    return with_wrap(s.wrap_t, [&]<Wrap Wt>() {
+      return t.format() == Format::kRgba8 ? sample_t<Fl, Format::kRgba8, Ws, Wt>(t, s, u, v, lod)
+                                          : sample_t<Fl, Format::kRgbaFloat, Ws, Wt>(t, s, u, v, lod);
+    });
+  });
+}
+}  // namespace detail
+
 /// Lookup at an explicit level of detail (used by Trilinear only).
 template <class F>
 inline lanes::Rgba<F> sample_lod(const Texture2D& t, const Sampler& s, F u, F v, F lod) {
-  const bool f8 = t.format() == Format::kRgba8;
   switch (s.filter) {
     case Filter::kNearest:
-      return f8 ? sample_t<Filter::kNearest, Format::kRgba8>(t, s, u, v, lod)
-                : sample_t<Filter::kNearest, Format::kRgbaFloat>(t, s, u, v, lod);
+      return detail::sample_modes<Filter::kNearest>(t, s, u, v, lod);
     case Filter::kBilinear:
-      return f8 ? sample_t<Filter::kBilinear, Format::kRgba8>(t, s, u, v, lod)
-                : sample_t<Filter::kBilinear, Format::kRgbaFloat>(t, s, u, v, lod);
+      return detail::sample_modes<Filter::kBilinear>(t, s, u, v, lod);
     default:
-      return f8 ? sample_t<Filter::kTrilinear, Format::kRgba8>(t, s, u, v, lod)
-                : sample_t<Filter::kTrilinear, Format::kRgbaFloat>(t, s, u, v, lod);
+      return detail::sample_modes<Filter::kTrilinear>(t, s, u, v, lod);
   }
 }
 
