@@ -34,14 +34,20 @@ option(RASTER_BUILD_TESTS "Build the GoogleTest suites (default: on when top lev
 option(RASTER_BUILD_BENCH "Build the Google Benchmark executables (default: on when top level)" ${RASTER_IS_TOP_LEVEL})
 option(RASTER_INSTALL "Install rules: raster-render, the libraries, headers, CMake package, pkg-config file (default: on when top level)" ${RASTER_IS_TOP_LEVEL})
 
-# The SIMD lane type of every packet: one xsimd architecture for the whole project.
-# AVX2+FMA gives 8-lane packets (two 2x2 quads); xsimd 8.1's AVX-512 kernels do not
-# all compile with GCC 12, so the packets stay 8 lanes wide even where the host has
-# AVX-512. Such a host still gets its instruction set (RASTER_AVX512): the same
+# The packet width: RASTER_LANES lanes (lanes/lanes.h), 8 = AVX2 + FMA (4x2-pixel
+# packets, two 2x2 quads) or 16 = AVX-512 (4x4 pixels, four quads; needs a compiler
+# targeting AVX-512, i.e. RASTER_NATIVE with RASTER_AVX512 on such a host). The images
+# are the same bytes at either width (tests/same_bytes.sh; the lanes_same_bytes test).
+# An AVX-512 host at 8 lanes still gets its instruction set (RASTER_AVX512): the same
 # 8-lane code compiled for x86-64-v4 uses 32 vector registers instead of 16 (fewer
 # spills in the texture lookups) and the AVX-512VL forms of the 256-bit operations.
 # The images are the same bytes either way (checked for every scene and mode); the
 # env frame measured 8-25 % faster, toon and bump within noise.
+set(RASTER_LANES 8 CACHE STRING "Lanes per packet: 8 (AVX2) or 16 (AVX-512)")
+set_property(CACHE RASTER_LANES PROPERTY STRINGS 8 16)
+if(NOT RASTER_LANES STREQUAL "8" AND NOT RASTER_LANES STREQUAL "16")
+  message(FATAL_ERROR "RASTER_LANES must be 8 or 16, not '${RASTER_LANES}'")
+endif()
 option(RASTER_AVX512 "With RASTER_NATIVE: compile for x86-64-v4 where the host has AVX-512 (valgrind 3.19 cannot decode it)" ON)
 if(RASTER_NATIVE)
   include(CheckCXXSourceCompiles)
@@ -53,26 +59,26 @@ if(RASTER_NATIVE)
   check_cxx_compiler_flag(-march=x86-64-v4 RASTER_COMPILER_HAS_V4)  # GCC 11+, Clang 12+
   if(RASTER_HAVE_AVX2 AND RASTER_HAVE_AVX512 AND RASTER_AVX512 AND RASTER_COMPILER_HAS_V4)
     set(RASTER_ISA_FLAGS -march=x86-64-v4 -mtune=native)
-    message(STATUS "Instruction set: x86-64-v4 (AVX-512), 8-lane packets")
+    message(STATUS "Instruction set: x86-64-v4 (AVX-512)")
   elseif(RASTER_HAVE_AVX2)
     # AVX2 + FMA (x86-64-v3), tuned for the host: what the packets use, and what
     # valgrind (callgrind instruction counts) can run; -march=native would add
     # AVX-512 to scalar code, which valgrind 3.19 cannot decode.
     set(RASTER_ISA_FLAGS -march=x86-64-v3 -mtune=native)
-    message(STATUS "Instruction set: x86-64-v3 (AVX2), 8-lane packets")
+    message(STATUS "Instruction set: x86-64-v3 (AVX2)")
   else()
     set(RASTER_ISA_FLAGS -march=native)
   endif()
 endif()
-if(RASTER_HAVE_AVX2)
-  set(RASTER_SIMD_ARCH "xsimd::fma3<xsimd::avx2>")
-  # the same for pkg-config, whose Cflags escape '<' and '>' (raster/simd.h, textures/lanes.h)
-  set(RASTER_SIMD_PC_DEFINE "-DRASTER_SIMD_FMA3_AVX2")
-else()
-  set(RASTER_SIMD_ARCH "xsimd::default_arch")
-  set(RASTER_SIMD_PC_DEFINE "-DRASTER_SIMD_ARCH=xsimd::default_arch")
+# 16 lanes need AVX-512 code: the x86-64-v4 flags above. RASTER_LANES16: a second
+# raster-render at 16 lanes is built and tested against this one (tests/CMakeLists.txt).
+set(RASTER_LANES16 OFF)
+if(RASTER_ISA_FLAGS MATCHES "x86-64-v4")
+  set(RASTER_LANES16 ON)
+elseif(RASTER_LANES STREQUAL "16")
+  message(FATAL_ERROR "RASTER_LANES=16 needs AVX-512 code (RASTER_NATIVE and RASTER_AVX512 on an AVX-512 host)")
 endif()
-message(STATUS "SIMD lane architecture: ${RASTER_SIMD_ARCH}")
+message(STATUS "Packets: ${RASTER_LANES} lanes")
 
 include(cmake/ShaderlabTargets.cmake)
 
@@ -95,12 +101,12 @@ add_library(raster_xsimd_headers INTERFACE)
 target_include_directories(raster_xsimd_headers SYSTEM INTERFACE $<BUILD_INTERFACE:${XSIMD_INCLUDE_DIR}>)
 shaderlab_export(raster_xsimd_headers EXPORT_NAME xsimd_headers)
 
-# ShaderlabRaster::simd: the instruction set and the lane architecture, usage
-# requirements of the lowest libraries (raster, textures) and so of everything that
-# includes their headers: a consumer compiles the same packets as the libraries.
+# ShaderlabRaster::simd: the instruction set and the packet width, usage
+# requirements of the lowest library (lanes) and so of everything that includes its
+# headers: a consumer compiles the same packets as the libraries.
 add_library(raster_simd INTERFACE)
 target_compile_options(raster_simd INTERFACE ${RASTER_ISA_FLAGS})
-target_compile_definitions(raster_simd INTERFACE "RASTER_SIMD_ARCH=${RASTER_SIMD_ARCH}")
+target_compile_definitions(raster_simd INTERFACE "RASTER_LANES=${RASTER_LANES}")
 target_link_libraries(raster_simd INTERFACE raster_xsimd_headers)
 shaderlab_export(raster_simd EXPORT_NAME simd)
 
@@ -124,12 +130,18 @@ find_package(tinyobjloader REQUIRED)
 find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
 find_package(draco REQUIRED)
 
+add_subdirectory(lanes)
 add_subdirectory(raster)
 add_subdirectory(textures)
 add_subdirectory(metrics)
 add_subdirectory(shading)
 add_subdirectory(scenes)
 shaderlab_install_package()
+# The 16-lane copy (raster-render-16), tested against the build's own width: the same
+# bytes (tests/CMakeLists.txt, lanes_same_bytes).
+if(RASTER_LANES16 AND RASTER_LANES STREQUAL "8")
+  shaderlab_lanes_copy(16 TARGETS raster textures shading scenes EXECUTABLES raster-render)
+endif()
 
 if(RASTER_BUILD_TESTS)
   enable_testing()

@@ -46,7 +46,7 @@ step "build $BUILD"
 run_logged "$TMP/build.log" cmake --build "$BUILD" -j"$JOBS"
 step "install to $PREFIX"
 run_logged "$TMP/install.log" cmake --install "$BUILD" --prefix "$PREFIX"
-for f in bin/raster-render include/shaderlab/raster/pipeline.h include/shaderlab/textures/lanes.h \
+for f in bin/raster-render include/shaderlab/raster/pipeline.h include/shaderlab/lanes/lanes.h \
          include/shaderlab/shading/toon.h include/shaderlab/scenes/scene.h \
          lib/cmake/ShaderlabRaster/ShaderlabRasterConfig.cmake \
          lib/cmake/ShaderlabRaster/ShaderlabRasterConfigVersion.cmake \
@@ -173,7 +173,7 @@ EOF
   # plain.cpp's command: none of our warnings, ISA or sanitizer flags
   plain_cmd="$(grep '"command": .*/plain.cpp' "$TMP/parent/build/compile_commands.json")" \
     || fail "no compile command for plain.cpp"
-  if grep -Eq -- '-march|-Wall|-fsanitize|RASTER_SIMD' <<< "$plain_cmd"; then
+  if grep -Eq -- '-march|-Wall|-fsanitize|RASTER_LANES' <<< "$plain_cmd"; then
     fail "our flags reach a parent target: $plain_cmd"
   fi
   targets=(plain triangle)

@@ -70,7 +70,7 @@ BENCHMARK(BM_EnvCubePass)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRea
 
 // ---- fragment hot loops ----------------------------------------------------------
 constexpr int kFragments = 4096;
-constexpr int W = lanes::kWidth;
+constexpr int W = lanes::kLanes;
 
 const textures::CubeMap& sky() {
   static const textures::CubeMap c = textures::make_desert_sky_cube(512);

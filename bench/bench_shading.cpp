@@ -38,7 +38,7 @@ BENCHMARK(BM_ToonFragmentScalar);
 void BM_ToonFragmentSimd(benchmark::State& state) {
   const auto v = random_normals();
   shading::ToonProgram p;
-  constexpr int W = lanes::kWidth;
+  constexpr int W = lanes::kLanes;
   for (auto _ : state) {
     lanes::vfloat acc(0.f);
     for (int i = 0; i < kFragments; i += W) {

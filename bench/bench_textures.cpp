@@ -71,7 +71,7 @@ constexpr int width() {
   if constexpr (lanes::kIsScalar<F>)
     return 1;
   else
-    return lanes::kWidth;
+    return lanes::kLanes;
 }
 
 template <class F, Filter Fl>
@@ -112,12 +112,12 @@ void BM_SampleCube(benchmark::State& state) {
 }
 
 // The texel fetch of one bilinear cube lookup alone (two row pairs per lane), as
-// lane::gather_pair (two 64-bit gathers per row) against lane::window_pairs (row loads
+// lanes::gather_pair (two 64-bit gathers per row) against lanes::window_pairs (row loads
 // and permutes, gathers as fallback): packets of 4x2 pixels at `rho` texels per pixel
 // (arg / 100), rotated by a random angle, at random places on a 512 face level.
 template <bool kWindow>
 void BM_CubeTexelPairs(benchmark::State& state) {
-  using I = lane::IntOf<vfloat>;
+  using I = lanes::IntOf<vfloat>;
   const CubeMap& c = sky();
   const float rho = float(state.range(0)) / 100.f;
   const int n = c.size(0), stride = c.row_stride(0);
@@ -141,12 +141,12 @@ void BM_CubeTexelPairs(benchmark::State& state) {
       const I x0 = I::load_unaligned(&xs[size_t(8 * k)]), y0 = I::load_unaligned(&ys[size_t(8 * k)]);
       I q00, q10, q01, q11;
       bool done = false;
-      if constexpr (kWindow) done = lane::window_pairs(p, stride, x0, y0, q00, q10, q01, q11);
+      if constexpr (kWindow) done = lanes::window_pairs(p, stride, x0, y0, q00, q10, q01, q11);
       windows += done;
       if (!done) {
         const I base = y0 * I(stride) + x0;
-        lane::gather_pair(p, base, q00, q10);
-        lane::gather_pair(p, base + I(stride), q01, q11);
+        lanes::gather_pair(p, base, q00, q10);
+        lanes::gather_pair(p, base + I(stride), q01, q11);
       }
       acc ^= q00 ^ q10 ^ q01 ^ q11;
     }

@@ -36,7 +36,7 @@ endfunction()
 
 # shaderlab_library(target [INCLUDE_DIRS dir...]): one of our libraries, its public
 # headers in <folder>/include/<target>/ (or under each of INCLUDE_DIRS, relative to the
-# folder). Builds with the project's warnings (raster_build_flags, private: they do
+# folder; an INTERFACE library: headers only). Builds with the project's warnings (raster_build_flags, private: they do
 # not reach consumers), needs C++20 of its consumers, is installed as
 # lib/libshaderlab-<target>.a with its headers and exported as ShaderlabRaster::<target>.
 function(shaderlab_library target)
@@ -44,15 +44,25 @@ function(shaderlab_library target)
   if(NOT ARG_INCLUDE_DIRS)
     set(ARG_INCLUDE_DIRS include)
   endif()
-  set_target_properties(${target} PROPERTIES OUTPUT_NAME shaderlab-${target})
+  # A header-only library (add_library(name INTERFACE), e.g. lanes): its usage
+  # requirements only, no archive to build, install or link.
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    set(scope INTERFACE)
+  else()
+    set(scope PUBLIC)
+    set_target_properties(${target} PROPERTIES OUTPUT_NAME shaderlab-${target})
+  endif()
   foreach(dir IN LISTS ARG_INCLUDE_DIRS)
-    target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${dir}>)
+    target_include_directories(${target} ${scope} $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${dir}>)
   endforeach()
-  target_include_directories(${target} PUBLIC $<INSTALL_INTERFACE:${SHADERLAB_INSTALL_INCLUDEDIR}>)
-  target_compile_features(${target} PUBLIC cxx_std_20)
-  target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:raster_build_flags>)
+  target_include_directories(${target} ${scope} $<INSTALL_INTERFACE:${SHADERLAB_INSTALL_INCLUDEDIR}>)
+  target_compile_features(${target} ${scope} cxx_std_20)
+  if(NOT type STREQUAL "INTERFACE_LIBRARY")
+    target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:raster_build_flags>)
+    set_property(GLOBAL APPEND PROPERTY SHADERLAB_LIBRARIES ${target})
+  endif()
   shaderlab_export(${target})
-  set_property(GLOBAL APPEND PROPERTY SHADERLAB_LIBRARIES ${target})
   if(RASTER_INSTALL)
     foreach(dir IN LISTS ARG_INCLUDE_DIRS)
       install(DIRECTORY ${dir}/ DESTINATION ${SHADERLAB_INSTALL_INCLUDEDIR})
@@ -97,8 +107,7 @@ function(shaderlab_install_package)
   foreach(lib IN LISTS libs)
     string(APPEND PC_LIBS " -lshaderlab-${lib}")
   endforeach()
-  # The ISA flags and the lane architecture, as the CMake targets carry them
-  # (RASTER_SIMD_PC_DEFINE spells the architecture without the '<' '>' pkg-config escapes).
+  # The ISA flags and the packet width, as the CMake targets carry them.
   list(JOIN RASTER_ISA_FLAGS " " PC_ISA_FLAGS)
   # Relocatable: the prefix is found from the .pc file's own place (cmake --install
   # --prefix chooses it after configuring).
@@ -111,4 +120,72 @@ function(shaderlab_install_package)
   endif()
   configure_file(${PROJECT_SOURCE_DIR}/cmake/shaderlab-raster.pc.in ${PROJECT_BINARY_DIR}/shaderlab-raster.pc @ONLY)
   install(FILES ${PROJECT_BINARY_DIR}/shaderlab-raster.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+endfunction()
+
+# shaderlab_lanes_copy(lanes TARGETS lib... EXECUTABLES exe...): copies of our
+# libraries and programs compiled at another packet width (RASTER_LANES=<lanes>),
+# named <target>_l<lanes> (libraries) and <exe>-<lanes> (programs), built with the
+# default targets but neither installed nor exported: the same sources, include
+# directories, definitions and links as the originals, every link to one of the
+# copied targets (and to lanes, raster_simd) going to its copy. Libraries not in
+# TARGETS are linked as they are, so they must not depend on the width (metrics:
+# its lanes are a fixed 8). The lanes_same_bytes test renders with both widths.
+function(shaderlab_lanes_copy lanes)
+  cmake_parse_arguments(ARG "" "" "TARGETS;EXECUTABLES" ${ARGN})
+  set(sfx _l${lanes})
+  add_library(raster_simd${sfx} INTERFACE)
+  target_compile_options(raster_simd${sfx} INTERFACE ${RASTER_ISA_FLAGS})
+  target_compile_definitions(raster_simd${sfx} INTERFACE "RASTER_LANES=${lanes}")
+  target_link_libraries(raster_simd${sfx} INTERFACE raster_xsimd_headers)
+  add_library(lanes${sfx} INTERFACE)
+  target_include_directories(lanes${sfx} INTERFACE ${PROJECT_SOURCE_DIR}/lanes/include)
+  target_compile_features(lanes${sfx} INTERFACE cxx_std_20)
+  target_link_libraries(lanes${sfx} INTERFACE raster_simd${sfx})
+  set(copied raster_simd lanes ${ARG_TARGETS})
+  foreach(t IN LISTS ARG_TARGETS ARG_EXECUTABLES)
+    get_target_property(srcs ${t} SOURCES)
+    get_target_property(dir ${t} SOURCE_DIR)
+    set(abs "")
+    foreach(f IN LISTS srcs)
+      if(IS_ABSOLUTE "${f}")
+        list(APPEND abs "${f}")
+      else()
+        list(APPEND abs "${dir}/${f}")
+      endif()
+    endforeach()
+    if(t IN_LIST ARG_TARGETS)
+      set(copy ${t}${sfx})
+      add_library(${copy} STATIC ${abs})
+    else()
+      set(copy ${t}-${lanes})
+      add_executable(${copy} ${abs})
+    endif()
+    get_target_property(incs ${t} INCLUDE_DIRECTORIES)
+    if(NOT incs)
+      set(incs "")
+    endif()
+    foreach(i IN LISTS incs)
+      if(i MATCHES "^\\$<" OR i MATCHES "^${PROJECT_SOURCE_DIR}/")
+        target_include_directories(${copy} PUBLIC "${i}")
+      else()
+        target_include_directories(${copy} SYSTEM PUBLIC "${i}")  # third-party headers
+      endif()
+    endforeach()
+    get_target_property(defs ${t} COMPILE_DEFINITIONS)
+    if(defs)
+      target_compile_definitions(${copy} PRIVATE ${defs})
+    endif()
+    get_target_property(libs ${t} LINK_LIBRARIES)
+    if(NOT libs)
+      set(libs "")
+    endif()
+    foreach(l IN LISTS libs)
+      if(l IN_LIST copied)
+        target_link_libraries(${copy} PUBLIC ${l}${sfx})
+      else()
+        target_link_libraries(${copy} PUBLIC ${l})
+      endif()
+    endforeach()
+    target_compile_features(${copy} PUBLIC cxx_std_20)
+  endforeach()
 endfunction()

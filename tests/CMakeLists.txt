@@ -27,3 +27,13 @@ endif()
 # bytes as one sequential run; skipped (77) without GNU parallel.
 add_test(NAME farm_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/farm_test.sh $<TARGET_FILE:raster-render>)
 set_tests_properties(farm_test PROPERTIES LABELS scenes SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# The 16-lane raster-render (top CMakeLists.txt: RASTER_LANES16) renders the same bytes
+# as this build's 8-lane one: a short case list of every scene (tests/same_bytes.sh,
+# SAME_BYTES_QUICK) at 160x90, on 1 and 2 threads.
+if(TARGET raster-render-16)
+  add_test(NAME lanes_same_bytes
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/same_bytes.sh pair $<TARGET_FILE:raster-render> $<TARGET_FILE:raster-render-16>)
+  set_tests_properties(lanes_same_bytes PROPERTIES LABELS scenes TIMEOUT 300
+                       ENVIRONMENT "SAME_BYTES_QUICK=1;SIZE=160x90")
+endif()

@@ -678,7 +678,7 @@ TEST(Raster, ColourConversionRoundsHalfUpAndClamps) {
   EXPECT_EQ(raster::to_unorm8(std::nanf("")), 0);
   alignas(32) float in[8] = {0.3f, 0.f, 1.f, -3.f, 7.f, std::nanf(""), 0.5f, 0.2f};
   alignas(32) int32_t out[8];
-  raster::to_unorm8(raster::vfloat::load_aligned(in)).store_aligned(out);
+  raster::to_unorm8(lanes::vfloat::load_aligned(in)).store_aligned(out);
   for (int i = 0; i < 8; ++i) EXPECT_EQ(out[i], raster::to_unorm8(in[i])) << i;
 }
 
@@ -1005,7 +1005,7 @@ TEST(Raster, RefineTileListsPacketsAndBlocks) {
   EXPECT_EQ(t->packets[1], raster::tile_index(32, 4));
   // every lane of both packets: set exactly at the two pixels
   for (const int p0 : {raster::tile_index(4, 0), raster::tile_index(32, 4)})
-    for (int l = 0; l < raster::kLanes; ++l) {
+    for (int l = 0; l < lanes::kLanes; ++l) {
       const raster::TilePixel o = raster::packet_origin(p0);
       const int x = o.x + raster::kLaneX[l], y = o.y + raster::kLaneY[l];
       EXPECT_EQ(t->pixel[p0 + l], (x == 6 && y == 1) || (x == 35 && y == 5) ? 0xFF : 0) << x << "," << y;

@@ -9,9 +9,12 @@
 #                                             # for a change meant to alter only metadata or Z
 #   tests/same_bytes.sh commit REV [BIN]      # builds REV in a temporary worktree, renders
 #                                             # both, compares (BIN: default build/scenes/raster-render)
+#   tests/same_bytes.sh pair BIN_A BIN_B      # renders with both binaries (temporary dirs), compares
 #
 # SIZE (default 320x180) and the case list below set what is covered; SAME_BYTES_FULL=1
-# adds 1920x1080 seed frames of each scene. Cases are rendered on 1 and 2 threads.
+# adds 1920x1080 seed frames of each scene, SAME_BYTES_QUICK=1 keeps a short list (a
+# few modes of each scene, PNG on 1 thread and EXR on 2: the ctest lanes_same_bytes, 8
+# against 16 lanes). Cases are rendered on 1 and 2 threads.
 set -euo pipefail
 
 SIZE="${SIZE:-320x180}"
@@ -21,6 +24,17 @@ H="${SIZE#*x}"
 # name|options (every scene gets each mode that applies to it)
 cases() {
   local s
+  if [ "${SAME_BYTES_QUICK:-0}" = 1 ]; then
+    for s in toon bump env; do
+      echo "$s-seed|--scene $s"
+      echo "$s-spp4-adaptive-lineaa|--scene $s --spp 4 --adaptive --line-aa"
+      echo "$s-deferred-fastrsqrt|--scene $s --shading deferred --fast-rsqrt"
+      echo "$s-ref|--scene $s --quality reference --spp 4"
+    done
+    echo "bump-fastall|--scene bump --fast-pow --fast-rsqrt --fast-log2 --filter bilinear"
+    echo "env-fastall|--scene env --fast-pow --fast-rsqrt --fast-log2 --filter bilinear"
+    return
+  fi
   for s in toon bump env; do
     echo "$s-seed|--scene $s"
     echo "$s-t2|--scene $s --time 2.5"
@@ -64,6 +78,10 @@ render() {
     [[ "$opts" == *--width* ]] && size=""
     for t in 1 2; do
       for ext in png exr; do
+        # the short list: PNG on 1 thread, EXR (float colour, depth) on 2
+        if [ "${SAME_BYTES_QUICK:-0}" = 1 ] && [ "$t$ext" = 1exr -o "$t$ext" = 2png ]; then
+          continue
+        fi
         # shellcheck disable=SC2086
         if [[ "$opts" == *--frames* ]]; then
           "$bin" $opts $size --threads "$t" --out "$dir/$name-t$t-###.$ext" > /dev/null
@@ -136,6 +154,13 @@ case "${1:-}" in
   render) render "$2" "$3" ;;
   compare) compare "$2" "$3" ;;
   pixels) pixels "$2" "$3" ;;
+  pair)
+    tmp="$(mktemp -d)"
+    trap 'rm -rf "$tmp"' EXIT
+    render "$2" "$tmp/a"
+    render "$3" "$tmp/b"
+    compare "$tmp/a" "$tmp/b"
+    ;;
   commit)
     rev="$2"
     bin="${3:-build/scenes/raster-render}"
@@ -151,7 +176,7 @@ case "${1:-}" in
     compare "$tmp/a" "$tmp/b"
     ;;
   *)
-    sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'
+    sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'
     exit 2
     ;;
 esac

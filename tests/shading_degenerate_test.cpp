@@ -34,7 +34,7 @@ using textures::pack_rgba8;
 using textures::Texture2D;
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-constexpr int W = lanes::kWidth;
+constexpr int W = lanes::kLanes;
 
 bool finite(const Rgba<float>& c) {
   return std::isfinite(c.r) && std::isfinite(c.g) && std::isfinite(c.b) && std::isfinite(c.a);

@@ -215,7 +215,7 @@ TEST(SkyFace, EqualsTheSkyboxOnEachBoxFace) {
 }
 
 // ---- scalar against SIMD -------------------------------------------------------
-constexpr int W = lanes::kWidth;
+constexpr int W = lanes::kLanes;
 
 template <class P>
 float max_lane_difference(const P& p, std::mt19937& rng, float scale, float dscale, int packets) {
@@ -304,12 +304,12 @@ TEST(Phong, ExactPowIsXsimdPowOnNonNegativeBases) {
   for (int i = 0; i < 4000; ++i) xs.push_back(i % 4 ? u(rng) : big(rng));
   int compared = 0;
   for (float e : {30.f, 32.f, 1.f, 0.5f, 7.3f, 0.f}) {
-    for (size_t i = 0; i + lanes::kWidth <= xs.size(); i += lanes::kWidth) {
+    for (size_t i = 0; i + lanes::kLanes <= xs.size(); i += lanes::kLanes) {
       const lanes::vfloat x = lanes::vfloat::load_unaligned(xs.data() + i);
-      alignas(64) float a[lanes::kWidth], b[lanes::kWidth];
+      alignas(64) float a[lanes::kLanes], b[lanes::kLanes];
       shading::specular_power(x, e, shading::SpecularPow::kExact).store_aligned(a);
       xsimd::pow(x, lanes::vfloat(e)).store_aligned(b);
-      for (int l = 0; l < lanes::kWidth; ++l, ++compared)
+      for (int l = 0; l < lanes::kLanes; ++l, ++compared)
         ASSERT_EQ(std::memcmp(&a[l], &b[l], 4), 0) << xs[i + size_t(l)] << "^" << e << ": " << a[l] << " vs " << b[l];
     }
   }

@@ -51,7 +51,7 @@ TEST(Toon, ScalarAndSimdInstancesAgree) {
   shading::ToonProgram p;
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(-2.f, 2.f);
-  constexpr int W = lanes::kWidth;
+  constexpr int W = lanes::kLanes;
   int mismatches = 0;
   for (int it = 0; it < 20000; ++it) {
     alignas(64) float v[3][W];

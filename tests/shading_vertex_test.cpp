@@ -186,7 +186,7 @@ TEST(LineProgram, VertexColourPassesThroughExactlyAndClipIsMvpTimesP) {
     EXPECT_EQ(f.a, 1.f);
     const lanes::vfloat vv[3] = {lanes::vfloat(var[0]), lanes::vfloat(var[1]), lanes::vfloat(var[2])};
     const auto s = p.fragment<lanes::vfloat>(vv, nullptr, nullptr);
-    for (int l = 0; l < lanes::kWidth; ++l) {
+    for (int l = 0; l < lanes::kLanes; ++l) {
       EXPECT_EQ(s.r.get(l), var[0]);
       EXPECT_EQ(s.g.get(l), var[1]);
       EXPECT_EQ(s.b.get(l), var[2]);
@@ -224,7 +224,7 @@ TEST(FlatProgram, ClipIsMvpTimesPAndColourIsTheUniform) {
   EXPECT_EQ(f.b, 0.33f);
   EXPECT_EQ(f.a, 0.5f);  // alpha is the uniform's too, not 1
   const auto s = p.fragment<lanes::vfloat>(nullptr, nullptr, nullptr);
-  for (int l = 0; l < lanes::kWidth; ++l) {
+  for (int l = 0; l < lanes::kLanes; ++l) {
     EXPECT_EQ(s.r.get(l), 0.1f);
     EXPECT_EQ(s.g.get(l), 0.7f);
     EXPECT_EQ(s.b.get(l), 0.33f);

@@ -435,15 +435,15 @@ TEST(CubeMap, ResampledFaceEqualsPerPixelLookups) {
       std::vector<uint32_t> out(size_t(W + 3) * H, 0xDEADBEEFu);
       resample_cube_face(sky, smp, face, c.s0, ds, c.t0 + 0.5f, dt, out.data(), W, H, W + 3);
       for (int j = 0; j < H; ++j) {
-        for (int i0 = 0; i0 < W; i0 += lanes::kWidth) {
-          alignas(64) float s[lanes::kWidth], t[lanes::kWidth];
-          for (int l = 0; l < lanes::kWidth; ++l)
+        for (int i0 = 0; i0 < W; i0 += lanes::kLanes) {
+          alignas(64) float s[lanes::kLanes], t[lanes::kLanes];
+          for (int l = 0; l < lanes::kLanes; ++l)
             s[l] = std::fma(float(i0 + l), ds, c.s0), t[l] = std::fma(float(j), dt, c.t0 + 0.5f);
           const auto ref = sample_cube_face(sky, smp, face, vfloat::load_aligned(s), vfloat::load_aligned(t),
                                             vfloat(ds), vfloat(0.f), vfloat(0.f), vfloat(dt));
-          alignas(64) float r[lanes::kWidth], g[lanes::kWidth], b[lanes::kWidth], a[lanes::kWidth];
+          alignas(64) float r[lanes::kLanes], g[lanes::kLanes], b[lanes::kLanes], a[lanes::kLanes];
           ref.r.store_aligned(r), ref.g.store_aligned(g), ref.b.store_aligned(b), ref.a.store_aligned(a);
-          for (int l = 0; l < lanes::kWidth && i0 + l < W; ++l) {
+          for (int l = 0; l < lanes::kLanes && i0 + l < W; ++l) {
             const uint32_t want = unorm8(r[l]) | unorm8(g[l]) << 8 | unorm8(b[l]) << 16 | unorm8(a[l]) << 24;
             ASSERT_EQ(out[size_t(j) * (W + 3) + size_t(i0 + l)], want)
                 << "face " << face << " scale " << c.scale << " pixel " << i0 + l << ", " << j;
@@ -486,11 +486,11 @@ TEST(CubeMap, ResampledFaceEqualsPerPixelLookups) {
   }
 }
 
-// lane::window_pairs (row loads and permutes) returns exactly what gather_pair does,
+// lanes::window_pairs (row loads and permutes) returns exactly what gather_pair does,
 // whenever it accepts a packet, and accepts every packet of small span.
 TEST(CubeMap, WindowPairsEqualGatheredPairs) {
-  using I = lane::IntOf<vfloat>;
-  if constexpr (lanes::kWidth == 8) {
+  using I = lanes::IntOf<vfloat>;
+  if constexpr (lanes::kLanes == 8) {
     const CubeMap sky = make_desert_sky_cube(64);
     const int stride = sky.row_stride(0), n = sky.size(0);
     const int32_t* p = sky.texels() + sky.offset_table()[5 * kMaxLevels];  // last face: the buffer's end
@@ -506,15 +506,15 @@ TEST(CubeMap, WindowPairsEqualGatheredPairs) {
       }
       const I x0 = I::load_aligned(x), y0 = I::load_aligned(y);
       I w00(0), w10(0), w01(0), w11(0), g00, g10, g01, g11;  // w..: untouched when the window is refused
-      const bool ok = lane::window_pairs(p, stride, x0, y0, w00, w10, w01, w11);
+      const bool ok = lanes::window_pairs(p, stride, x0, y0, w00, w10, w01, w11);
       const int span_x = *std::max_element(x, x + 8) - *std::min_element(x, x + 8);
       const int span_y = *std::max_element(y, y + 8) - *std::min_element(y, y + 8);
       EXPECT_EQ(ok, span_x <= 6 && span_y <= 2);
       if (!ok) continue;
       ++accepted;
       const I base = y0 * I(stride) + x0;
-      lane::gather_pair(p, base, g00, g10);
-      lane::gather_pair(p, base + I(stride), g01, g11);
+      lanes::gather_pair(p, base, g00, g10);
+      lanes::gather_pair(p, base + I(stride), g01, g11);
       EXPECT_TRUE(xsimd::all(w00 == g00 && w10 == g10 && w01 == g01 && w11 == g11)) << "packet " << k;
     }
     EXPECT_GT(accepted, 1000);

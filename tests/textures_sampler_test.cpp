@@ -307,11 +307,11 @@ TEST(FastApproximations, RsqrtRelativeError) {
   double worst = 0.0;
   std::mt19937 rng(21);
   std::uniform_real_distribution<float> m(1.f, 2.f);
-  for (int i = 0; i < 200000; i += lanes::kWidth) {
-    alignas(64) float x[lanes::kWidth], y[lanes::kWidth];
-    for (int l = 0; l < lanes::kWidth; ++l) x[l] = std::ldexp(m(rng), (i / lanes::kWidth) % 61 - 30);
+  for (int i = 0; i < 200000; i += lanes::kLanes) {
+    alignas(64) float x[lanes::kLanes], y[lanes::kLanes];
+    for (int l = 0; l < lanes::kLanes; ++l) x[l] = std::ldexp(m(rng), (i / lanes::kLanes) % 61 - 30);
     lanes::rsqrt_fast(vfloat::load_aligned(x)).store_aligned(y);
-    for (int l = 0; l < lanes::kWidth; ++l) {
+    for (int l = 0; l < lanes::kLanes; ++l) {
       const double ref = 1.0 / std::sqrt(double(x[l]));
       worst = std::max(worst, std::abs(y[l] - ref) / ref);
     }
@@ -331,11 +331,11 @@ TEST(FastApproximations, RsqrtRelativeError) {
 TEST(FastApproximations, Log2AbsoluteError) {
   double worst = 0.0;
   float worst_scalar_simd = 0.f;
-  for (int i = 0; i < 400000; i += lanes::kWidth) {
-    alignas(64) float x[lanes::kWidth], y[lanes::kWidth];
-    for (int l = 0; l < lanes::kWidth; ++l) x[l] = std::pow(10.f, -30.f + 60.f * float(i + l) / 400000.f);
+  for (int i = 0; i < 400000; i += lanes::kLanes) {
+    alignas(64) float x[lanes::kLanes], y[lanes::kLanes];
+    for (int l = 0; l < lanes::kLanes; ++l) x[l] = std::pow(10.f, -30.f + 60.f * float(i + l) / 400000.f);
     lanes::log2_fast(vfloat::load_aligned(x)).store_aligned(y);
-    for (int l = 0; l < lanes::kWidth; ++l) {
+    for (int l = 0; l < lanes::kLanes; ++l) {
       if (!std::isnormal(x[l])) continue;
       worst = std::max(worst, std::abs(double(y[l]) - std::log2(double(x[l]))));
       worst_scalar_simd = std::max(worst_scalar_simd, std::abs(lanes::log2_fast(x[l]) - y[l]));

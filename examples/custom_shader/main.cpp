@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "lanes/lanes.h"      // lanes::Vec3, lanes::Rgba, normalize, dot, max
 #include "raster/pipeline.h"  // raster::Renderer, raster::Frame
 #include "raster/program.h"   // the raster::Program concept
 #include "scenes/camera.h"    // scenes::Camera, model_matrix, normal_matrix
@@ -17,7 +18,6 @@
 #include "scenes/output.h"    // scenes::FrameImage, scenes::write_image
 #include "scenes/scene.h"     // scenes::interleave, scenes::clear_values
 #include "shading/vertex.h"   // shading::MeshVertex
-#include "textures/lanes.h"   // lanes::Vec3, lanes::Rgba, normalize, dot, max
 
 // A program is a struct whose members are its uniforms (raster/program.h). The
 // pipeline calls vertex() once per vertex and fragment() on packets of 8 pixels:

@@ -17,7 +17,7 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include "raster/simd.h"
+#include "lanes/lanes.h"
 #include "textures/image_io.h"
 
 namespace metrics {
@@ -69,26 +69,14 @@ const ColourConstants& colour() {
   return k;
 }
 
-// Per-pixel maths written once over the lane type F: float (rows narrower
-// than a packet) or raster::vfloat (8 pixels at a time).
-using raster::vfloat;
-inline float sel(bool c, float t, float f) { return c ? t : f; }
-inline vfloat sel(const raster::vmask& c, const vfloat& t, const vfloat& f) { return xsimd::select(c, t, f); }
-inline float vpow(float x, float y) { return std::pow(x, y); }
-inline vfloat vpow(const vfloat& x, const vfloat& y) { return xsimd::pow(x, y); }
-inline float vcbrt(float x) { return std::cbrt(x); }
-inline vfloat vcbrt(const vfloat& x) { return xsimd::cbrt(x); }
-inline float vsqrt(float x) { return std::sqrt(x); }
-inline vfloat vsqrt(const vfloat& x) { return xsimd::sqrt(x); }
-inline float vabs(float x) { return std::abs(x); }
-inline vfloat vabs(const vfloat& x) { return xsimd::abs(x); }
-inline float vmin(float x, float y) { return std::min(x, y); }
-inline vfloat vmin(const vfloat& x, const vfloat& y) { return xsimd::min(x, y); }
-inline float vmax(float x, float y) { return std::max(x, y); }
-inline vfloat vmax(const vfloat& x, const vfloat& y) { return xsimd::max(x, y); }
+// Per-pixel maths written once over the lane type F (lanes/lanes.h): float (rows
+// narrower than a packet) or vfloat, 8 pixels at a time whatever the build's packet
+// width, so that the sums (and so every figure) do not depend on RASTER_LANES.
+constexpr int kWidth = 8;
+using vfloat = lanes::Float<kWidth>;
 template <class F>
 F clamp01(F v) {
-  return vmin(vmax(v, F(0.0f)), F(1.0f));
+  return lanes::min(lanes::max(v, F(0.0f)), F(1.0f));
 }
 
 template <class F>
@@ -106,8 +94,8 @@ V3<F> mul(const float m[3][3], const V3<F>& p) {
 template <class F>
 F srgb_to_linear(F v) {
   v = clamp01(v);
-  const F hi = vpow((v + 0.055f) * (1.0f / 1.055f), F(2.4f));
-  return sel(v <= F(0.04045f), v * (1.0f / 12.92f), hi);
+  const F hi = lanes::pow((v + 0.055f) * (1.0f / 1.055f), F(2.4f));
+  return lanes::select(v <= F(0.04045f), v * (1.0f / 12.92f), hi);
 }
 
 /// XYZ -> YyCxCz: y = 116 Y/Yn - 16, cx = 500 (X/Xn - Y/Yn), cz = 200 (Y/Yn - Z/Zn).
@@ -131,8 +119,8 @@ template <class F>
 F lab_f(F t) {
   constexpr float kDelta = 6.0f / 29.0f;
   // cbrt of the clamped value so that the unused branch never sees a negative
-  const F root = vcbrt(vmax(t, F(0.0f)));
-  return sel(t > F(kDelta * kDelta * kDelta), root, t * (1.0f / (3.0f * kDelta * kDelta)) + 4.0f / 29.0f);
+  const F root = lanes::cbrt(lanes::max(t, F(0.0f)));
+  return lanes::select(t > F(kDelta * kDelta * kDelta), root, t * (1.0f / (3.0f * kDelta * kDelta)) + 4.0f / 29.0f);
 }
 
 /// Linear RGB -> CIELab with Hunt's chroma adjustment (a and b scaled by L/100).
@@ -151,7 +139,7 @@ V3<F> linear_rgb_to_hunt_lab(const V3<F>& rgb) {
 template <class F>
 F hyab(const V3<F>& p, const V3<F>& q) {
   const F da = p.v[1] - q.v[1], db = p.v[2] - q.v[2];
-  return vabs(p.v[0] - q.v[0]) + vsqrt(da * da + db * db);
+  return lanes::abs(p.v[0] - q.v[0]) + lanes::sqrt(da * da + db * db);
 }
 
 /// Runs body.template operator()<F>(x, skip) over a row: vfloat for packets,
@@ -163,7 +151,7 @@ F hyab(const V3<F>& p, const V3<F>& q) {
 /// feature term's square root turns such a 1e-8 step into an error of 1e-4.
 template <class Body>
 void for_lanes(int w, Body&& body) {
-  constexpr int n = raster::kLanes;
+  constexpr int n = kWidth;
   if (w < n) {
     for (int x = 0; x < w; ++x) body.template operator()<float>(x, 0);
     return;
@@ -196,10 +184,10 @@ float hsum(const F& v, int skip) {
     return v;
   } else {
     if (skip == 0) return xsimd::hadd(v);
-    alignas(64) float lanes[raster::kLanes];
+    alignas(64) float lanes[kWidth];
     v.store_aligned(lanes);
     float s = 0.0f;
-    for (int i = skip; i < raster::kLanes; ++i) s += lanes[i];
+    for (int i = skip; i < kWidth; ++i) s += lanes[i];
     return s;
   }
 }
@@ -477,8 +465,8 @@ void band_planes(const float* rgb, bool linear, int w, int h, int y0, int y1, co
       put(l1 + x, lab.v[1]);
       put(l2 + x, lab.v[2]);
       const F exv = get<F>(ex + x), eyv = get<F>(ey + x), pxv = get<F>(px + x), pyv = get<F>(py + x);
-      put(oe + x, F(vsqrt(exv * exv + eyv * eyv)));
-      put(op + x, F(vsqrt(pxv * pxv + pyv * pyv)));
+      put(oe + x, F(lanes::sqrt(exv * exv + eyv * eyv)));
+      put(op + x, F(lanes::sqrt(pxv * pxv + pyv * pyv)));
     });
   }
 }
@@ -597,18 +585,19 @@ double flip_core(const float* a, const float* b, bool linear, int width, int hei
           // colour error: HyAB^qc remapped so that pc * cmax maps to pt and cmax to 1
           const V3<F> la = {{get<F>(la0 + x), get<F>(la1 + x), get<F>(la2 + x)}};
           const V3<F> lb = {{get<F>(lb0 + x), get<F>(lb1 + x), get<F>(lb2 + x)}};
-          const F dc = vpow(hyab(la, lb), F(kQc));
-          const F de =
-              vmin(sel(dc < F(bend), dc * (kPt / bend), kPt + (dc - bend) * ((1.0f - kPt) / (cmax - bend))), F(1.0f));
+          const F dc = lanes::pow(hyab(la, lb), F(kQc));
+          const F de = lanes::min(
+              lanes::select(dc < F(bend), dc * (kPt / bend), kPt + (dc - bend) * ((1.0f - kPt) / (cmax - bend))),
+              F(1.0f));
 
           // feature error: the larger difference of edge or point strength
           static_assert(kQf == 0.5f, "the feature exponent is applied as a square root");
-          const F dedge = vabs(get<F>(ea + x) - get<F>(eb + x));
-          const F dpoint = vabs(get<F>(pa + x) - get<F>(pb + x));
-          const F df = vsqrt(vmin(F(1.0f), vmax(dedge, dpoint) * float(1.0 / std::numbers::sqrt2)));
+          const F dedge = lanes::abs(get<F>(ea + x) - get<F>(eb + x));
+          const F dpoint = lanes::abs(get<F>(pa + x) - get<F>(pb + x));
+          const F df = lanes::sqrt(lanes::min(F(1.0f), lanes::max(dedge, dpoint) * float(1.0 / std::numbers::sqrt2)));
 
           // combined: d_e^(1 - d_f); exactly 0 where the colours agree
-          const F e = sel(de == F(0.0f), F(0.0f), vpow(de, 1.0f - df));
+          const F e = lanes::select(de == F(0.0f), F(0.0f), lanes::pow(de, 1.0f - df));
           if (map) put(map + x, e);
           sum += hsum(e, skip);
         });

@@ -11,10 +11,18 @@
 namespace raster {
 
 namespace {
-// Packet lanes in image order: row 0 is lanes 0 1 4 5, row 1 is lanes 2 3 6 7.
+// Packet lanes in image order (pixel (x, y) of the packet at y * 4 + x, row by row):
+// image index j is lane packet_lane(j & 3, j >> 2), i.e. j with its bits 1 and 2
+// swapped (8 lanes: row 0 is lanes 0 1 4 5, row 1 lanes 2 3 6 7; 16 lanes: rows 2
+// and 3 the same plus 8), a permutation that is its own inverse.
 struct RowOrder {
-  static constexpr uint32_t get(uint32_t i, uint32_t) { return (i & 1) | ((i & 2) << 1) | ((i & 4) >> 1); }
+  static constexpr uint32_t get(uint32_t i, uint32_t) { return (i & 9) | ((i & 2) << 1) | ((i & 4) >> 1); }
 };
+static_assert([] {
+  for (int j = 0; j < lanes::kLanes; ++j)
+    if (int(RowOrder::get(uint32_t(j), 0)) != packet_lane(j & 3, j >> 2)) return false;
+  return true;
+}());
 }  // namespace
 
 void fill_tile(const RenderTarget& target, const ClearValues& cv, int x0, int y0, bool colour) {
@@ -39,25 +47,22 @@ void load_tile(TileBuffers& tb, const Rgba8Image& image, int x0, int y0) {
   const int w = std::min(kTileSize, image.width - x0);
   const int h = std::min(kTileSize, image.height - y0);
   const size_t stride8 = image.stride;
-  const auto perm = xsimd::make_batch_constant<vuint, RowOrder>();  // its own inverse
-  for (int py = 0; py < h; py += 2) {
+  const auto perm = xsimd::make_batch_constant<lanes::vuint, RowOrder>();  // its own inverse
+  for (int py = 0; py < h; py += kPacketH) {
     const uint32_t* row0 = image.texels + size_t(y0 + py) * stride8 + x0;
-    const uint32_t* row1 = py + 1 < h ? row0 + stride8 : nullptr;
-    for (int px = 0; px < w; px += 4) {
+    const int rows = std::min(kPacketH, h - py);
+    for (int px = 0; px < w; px += kPacketW) {
       uint32_t* dst = tb.colour8 + tile_index(px, py);
-      if (row1 && px + 4 <= w) {  // a whole packet: two 16-byte rows
-        alignas(32) uint32_t lanes[kLanes];
-        std::memcpy(lanes, row0 + px, 16);
-        std::memcpy(lanes + 4, row1 + px, 16);
-        xsimd::swizzle(vuint::load_aligned(lanes), perm).store_aligned(dst);
+      alignas(64) uint32_t buf[lanes::kLanes];
+      if (rows == kPacketH && px + 4 <= w) {  // a whole packet: 16-byte rows
+        for (int k = 0; k < kPacketH; ++k) std::memcpy(buf + 4 * k, row0 + size_t(k) * stride8 + px, 16);
+        xsimd::swizzle(lanes::vuint::load_aligned(buf), perm).store_aligned(dst);
         continue;
       }
-      alignas(32) uint32_t lanes[kLanes];
-      vuint::load_aligned(dst).store_aligned(lanes);  // what lies outside stays
+      lanes::vuint::load_aligned(dst).store_aligned(buf);  // what lies outside stays
       const int n = std::min(4, w - px);
-      std::memcpy(lanes, row0 + px, 4 * size_t(n));
-      if (row1) std::memcpy(lanes + 4, row1 + px, 4 * size_t(n));
-      xsimd::swizzle(vuint::load_aligned(lanes), perm).store_aligned(dst);
+      for (int k = 0; k < rows; ++k) std::memcpy(buf + 4 * k, row0 + size_t(k) * stride8 + px, 4 * size_t(n));
+      xsimd::swizzle(lanes::vuint::load_aligned(buf), perm).store_aligned(dst);
     }
   }
 }
@@ -75,26 +80,24 @@ void write_tile(const TileBuffers& tb, const RenderTarget& target, int x0, int y
   const int h = std::min(kTileSize, target.height - y0);
   if (target.rgba8) {
     const size_t stride8 = size_t(target.rgba8_stride());
-    const auto perm = xsimd::make_batch_constant<vuint, RowOrder>();
-    for (int py = 0; py < h; py += 2) {
+    const auto perm = xsimd::make_batch_constant<lanes::vuint, RowOrder>();
+    for (int py = 0; py < h; py += kPacketH) {
       uint32_t* row0 = target.rgba8 + size_t(y0 + py) * stride8 + x0;
-      uint32_t* row1 = py + 1 < h ? row0 + stride8 : nullptr;
-      for (int px = 0; px < w; px += 4) {
-        alignas(32) uint32_t lanes[kLanes];
-        xsimd::swizzle(vuint::load_aligned(tb.colour8 + tile_index(px, py)), perm).store_aligned(lanes);
+      const int rows = std::min(kPacketH, h - py);
+      for (int px = 0; px < w; px += kPacketW) {
+        alignas(64) uint32_t buf[lanes::kLanes];
+        xsimd::swizzle(lanes::vuint::load_aligned(tb.colour8 + tile_index(px, py)), perm).store_aligned(buf);
         const int n = std::min(4, w - px);
         if (n == 4) {  // constant sizes: one 16-byte store per row
-          std::memcpy(row0 + px, lanes, 16);
-          if (row1) std::memcpy(row1 + px, lanes + 4, 16);
+          for (int k = 0; k < rows; ++k) std::memcpy(row0 + size_t(k) * stride8 + px, buf + 4 * k, 16);
         } else {
-          std::memcpy(row0 + px, lanes, 4 * size_t(n));
-          if (row1) std::memcpy(row1 + px, lanes + 4, 4 * size_t(n));
+          for (int k = 0; k < rows; ++k) std::memcpy(row0 + size_t(k) * stride8 + px, buf + 4 * k, 4 * size_t(n));
         }
       }
     }
   }
 #if defined(__AVX2__)
-  if ((target.rgba32f || target.depth) && kLanes == 8) {
+  if ((target.rgba32f || target.depth) && kPacketH == 2) {
     // Packet by packet: the lanes permuted to row order (row 0 = x 0..3 in the low
     // half), then each row's four pixels transposed to RGBA and stored as 64 bytes.
     const __m256i perm = _mm256_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7);
@@ -131,10 +134,10 @@ void write_tile(const TileBuffers& tb, const RenderTarget& target, int x0, int y
 #endif
   if (target.rgba32f || target.depth) {
     // Packet by packet: lane l is pixel (px + kLaneX[l], py + kLaneY[l]).
-    for (int py = 0; py < h; py += 2) {
-      for (int px = 0; px < w; px += 4) {
+    for (int py = 0; py < h; py += kPacketH) {
+      for (int px = 0; px < w; px += kPacketW) {
         const int idx = tile_index(px, py);
-        for (int l = 0; l < kLanes; ++l) {
+        for (int l = 0; l < lanes::kLanes; ++l) {
           const int x = px + kLaneX[l], y = py + kLaneY[l];
           if (x >= w || y >= h) continue;
           const size_t o = size_t(y0 + y) * target.width + x0 + x;

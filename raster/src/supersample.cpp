@@ -82,7 +82,7 @@ void Frame::sample_tiles(Renderer& r, std::span<const Frame* const> frames,
         if (tile_refine)
           for (int p = 0; p < refine.npackets; ++p) fn(int(refine.packets[p]));
         else
-          for (int i = 0; i < kPx; i += kLanes) fn(i);
+          for (int i = 0; i < kPx; i += lanes::kLanes) fn(i);
       };
       // tile pixel (x, y) <-> sums.rgba, in both directions
       const auto carry = [&](bool load) {
@@ -105,7 +105,7 @@ void Frame::sample_tiles(Renderer& r, std::span<const Frame* const> frames,
         if (k > 0)
           each_packet([&](int i) {
             for (int c = 0; c < 4; ++c)
-              (vfloat::load_aligned(sum.colourf[c] + i) + vfloat::load_aligned(tb.colourf[c] + i))
+              (lanes::vfloat::load_aligned(sum.colourf[c] + i) + lanes::vfloat::load_aligned(tb.colourf[c] + i))
                   .store_aligned(sum.colourf[c] + i);
           });
       }
@@ -115,11 +115,11 @@ void Frame::sample_tiles(Renderer& r, std::span<const Frame* const> frames,
         continue;
       }
       // the average, and its bytes (pack_rgba8: the same rounding as the scalar one)
-      const vfloat vinv(inv);
+      const lanes::vfloat vinv(inv);
       each_packet([&](int i) {
-        vfloat v[4];
+        lanes::vfloat v[4];
         for (int c = 0; c < 4; ++c) {
-          v[c] = vfloat::load_aligned(sum.colourf[c] + i) * vinv;
+          v[c] = lanes::vfloat::load_aligned(sum.colourf[c] + i) * vinv;
           v[c].store_aligned(sum.colourf[c] + i);
         }
         pack_rgba8(v[0], v[1], v[2], v[3]).store_aligned(reinterpret_cast<int32_t*>(sum.colour8 + i));
@@ -131,7 +131,7 @@ void Frame::sample_tiles(Renderer& r, std::span<const Frame* const> frames,
       // only the sampled pixels, colour planes only
       each_packet([&](int i0) {
         const TilePixel o = packet_origin(i0);
-        for (int l = 0; l < kLanes; ++l) {
+        for (int l = 0; l < lanes::kLanes; ++l) {
           const int i = i0 + l;
           if (!refine.pixel[i]) continue;
           const int x = x0 + o.x + kLaneX[l], y = y0 + o.y + kLaneY[l];

@@ -18,9 +18,9 @@
 #include <string>
 #include <vector>
 
+#include "lanes/lanes.h"
 #include "metrics/compare.h"
 #include "raster/fixed_point.h"
-#include "raster/simd.h"
 #include "scenes/output.h"
 #include "scenes/quality.h"
 #include "scenes/registry.h"
@@ -213,16 +213,13 @@ class SceneParams {
   std::vector<std::string> sets_;  // stable addresses: CLI11 keeps pointers to their values
 };
 
-#define RR_STR2(x) #x
-#define RR_STR(x) RR_STR2(x)
-
 /// The build: project version and git commit (configure time), the lane
 /// architecture and width of the packets, the instruction set compiled for.
 struct BuildInfo {
   static constexpr const char* version = RASTER_VERSION;
   static constexpr const char* commit = RASTER_GIT_COMMIT;
-  static constexpr const char* simd_arch = RR_STR(RASTER_SIMD_ARCH);
-  static constexpr int lanes = raster::kLanes;
+  static constexpr const char* simd_arch = lanes::ArchOf<lanes::kLanes>::name;
+  static constexpr int lanes = lanes::kLanes;
 #if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && defined(__AVX512DQ__)
   static constexpr const char* isa = "x86-64-v4 (AVX-512)";
 #elif defined(__AVX2__) && defined(__FMA__)

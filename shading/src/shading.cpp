@@ -1,2 +1,2 @@
 // Non-template parts of shading.
-#include "textures/lanes.h"
+#include "lanes/lanes.h"

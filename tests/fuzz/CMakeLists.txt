@@ -13,7 +13,7 @@ endif()
 
 get_filename_component(_root "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 set(RASTER_DIR "${_root}/raster" CACHE PATH "raster library directory (include/, src/)")
-set(RASTER_SIMD_ARCH "xsimd::fma3<xsimd::avx2>" CACHE STRING "xsimd architecture of the packets")
+set(RASTER_LANES 8 CACHE STRING "lanes per packet (8: AVX2, 16: AVX-512)")
 
 find_path(XSIMD_INCLUDE_DIR xsimd/xsimd.hpp REQUIRED)
 find_package(TBB REQUIRED)
@@ -21,9 +21,9 @@ find_package(glm REQUIRED)
 
 file(GLOB RASTER_SOURCES CONFIGURE_DEPENDS ${RASTER_DIR}/src/*.cpp)
 add_executable(raster_fuzz raster_fuzz.cpp ${RASTER_SOURCES})
-target_include_directories(raster_fuzz PRIVATE ${RASTER_DIR}/include)
+target_include_directories(raster_fuzz PRIVATE ${RASTER_DIR}/include ${_root}/lanes/include)
 target_include_directories(raster_fuzz SYSTEM PRIVATE ${XSIMD_INCLUDE_DIR})
-target_compile_definitions(raster_fuzz PRIVATE "RASTER_SIMD_ARCH=${RASTER_SIMD_ARCH}")
+target_compile_definitions(raster_fuzz PRIVATE "RASTER_LANES=${RASTER_LANES}")
 target_compile_options(raster_fuzz PRIVATE -O1 -g -march=native -fno-omit-frame-pointer
                                            -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 target_link_options(raster_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -103,7 +103,7 @@ CubeMap::CubeMap(int size, bool mipmaps) {
     size_[l] = size_[levels_ - 1];
     for (int f = 0; f < 6; ++f) offset_[f * kMaxLevels + l] = offset_[f * kMaxLevels + levels_ - 1];
   }
-  // + 24: lane::window_pairs loads 8 texels from a footprint's first column and
+  // + 24: lanes::window_pairs loads 8 texels from a footprint's first column and
   // prefetches 16 texels further on (the prefetch address stays inside the buffer)
   data_.assign(size_t(off) + 24, pack_rgba8(0, 0, 0, 255));
 
@@ -271,7 +271,7 @@ void resample_cube_face(const CubeMap& c, const Sampler& smp, int face, float s0
                         uint32_t* out, int width, int height, size_t stride, bool opaque) {
   using F = lanes::vfloat;
   using I = lanes::vint;
-  constexpr int W = lanes::kWidth;
+  constexpr int W = lanes::kLanes;
   if (smp.filter == Filter::kNearest) throw std::invalid_argument("resample_cube_face: Nearest is not resampled");
   if (!std::isfinite(s0) || !std::isfinite(ds) || !std::isfinite(t0) || !std::isfinite(dt))
     throw std::invalid_argument("resample_cube_face: a coordinate or step is not finite");
@@ -345,28 +345,28 @@ void resample_cube_face(const CubeMap& c, const Sampler& smp, int face, float s0
       const F fx = F::load_unaligned(L.fx.data() + i);
       I a, b;
       const int32_t w0 = L.window[size_t(i / W)];
-#if defined(__AVX2__)
-      if constexpr (W == 8) {
-        if (w0 >= 0) {  // two row loads and permutes instead of two gathers
+#if RASTER_LANES == 8 && defined(__AVX2__)
+      if constexpr (W == 8) {  // (a non-template function: the preprocessor drops it at 16 lanes)
+        if (w0 >= 0) {         // two row loads and permutes instead of two gathers
           const __m256i rel = _mm256_sub_epi32(x0, _mm256_set1_epi32(w0));
           a = _mm256_permutevar8x32_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + w0)), rel);
           b = _mm256_permutevar8x32_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + w0 + 1)), rel);
         } else {
-          a = lane::gather(row, x0), b = lane::gather(row, x0 + I(1));
+          a = lanes::gather(row, x0), b = lanes::gather(row, x0 + I(1));
         }
       } else
 #endif
       {
         (void)w0;
-        a = lane::gather(row, x0), b = lane::gather(row, x0 + I(1));
+        a = lanes::gather(row, x0), b = lanes::gather(row, x0 + I(1));
       }
-      lanes::fma(lane::byte_of<F, 0>(b) - lane::byte_of<F, 0>(a), fx, lane::byte_of<F, 0>(a)).store_unaligned(h + i);
-      lanes::fma(lane::byte_of<F, 1>(b) - lane::byte_of<F, 1>(a), fx, lane::byte_of<F, 1>(a))
+      lanes::fma(lanes::byte_of<F, 0>(b) - lanes::byte_of<F, 0>(a), fx, lanes::byte_of<F, 0>(a)).store_unaligned(h + i);
+      lanes::fma(lanes::byte_of<F, 1>(b) - lanes::byte_of<F, 1>(a), fx, lanes::byte_of<F, 1>(a))
           .store_unaligned(h + wp + i);
-      lanes::fma(lane::byte_of<F, 2>(b) - lane::byte_of<F, 2>(a), fx, lane::byte_of<F, 2>(a))
+      lanes::fma(lanes::byte_of<F, 2>(b) - lanes::byte_of<F, 2>(a), fx, lanes::byte_of<F, 2>(a))
           .store_unaligned(h + 2 * wp + i);
       if (!opaque)
-        lanes::fma(lane::byte_of<F, 3>(b) - lane::byte_of<F, 3>(a), fx, lane::byte_of<F, 3>(a))
+        lanes::fma(lanes::byte_of<F, 3>(b) - lanes::byte_of<F, 3>(a), fx, lanes::byte_of<F, 3>(a))
             .store_unaligned(h + 3 * wp + i);
     }
     L.row_of[k] = r;

@@ -5,7 +5,7 @@
 // negative at the block's most positive corner) or accepted (all edges are
 // non-negative at their most negative corners) from its corners; the 4x4 blocks
 // inside are classified the same way, and only partially covered 4x4 blocks test
-// each pixel, kLanes lanes at a time, on the fixed-point edge functions (exact:
+// each pixel, lanes::kLanes lanes at a time, on the fixed-point edge functions (exact:
 // fixed_point.h bounds them). Each packet with a covered pixel goes to forward
 // shading or to the visibility pass of deferred shading.
 #pragma once
@@ -14,11 +14,11 @@
 #include <cstdint>
 #include <cstdlib>
 
+#include "lanes/lanes.h"
 #include "raster/check.h"
 #include "raster/deferred.h"
 #include "raster/forward.h"
 #include "raster/setup.h"
-#include "raster/simd.h"
 #include "raster/tile.h"
 
 namespace raster {
@@ -26,18 +26,20 @@ namespace raster {
 namespace detail {
 
 /// TileContext::refine of the packet at (px, py) as a lane mask.
-inline vmask refine_mask(const TileContext& tc, int px, int py) {
+inline lanes::vmask refine_mask(const TileContext& tc, int px, int py) {
   const uint8_t* m = tc.refine->pixel + tile_index(px, py);
-#if defined(__AVX2__)
-  if constexpr (kLanes == 8) {
-    // eight 0 / 0xFF bytes, sign-extended to 32-bit lanes of 0 / -1
-    const __m256i v = _mm256_cvtepi8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(m)));
-    return xsimd::bool_cast(vint(v) != vint(0));
-  }
+  // the 0 / 0xFF bytes, sign-extended to 32-bit lanes of 0 / -1
+#if RASTER_LANES == 8 && defined(__AVX2__)
+  const __m256i v = _mm256_cvtepi8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(m)));
+  return xsimd::bool_cast(lanes::vint(v) != lanes::vint(0));
+#elif RASTER_LANES == 16 && defined(__AVX512F__)
+  const __m512i v = _mm512_cvtepi8_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(m)));
+  return xsimd::bool_cast(lanes::vint(v) != lanes::vint(0));
+#else
+  alignas(64) int32_t a[lanes::kLanes];
+  for (int i = 0; i < lanes::kLanes; ++i) a[i] = m[i];
+  return xsimd::bool_cast(lanes::vint::load_aligned(a) != lanes::vint(0));
 #endif
-  alignas(64) int32_t a[kLanes];
-  for (int i = 0; i < kLanes; ++i) a[i] = m[i];
-  return xsimd::bool_cast(vint::load_aligned(a) != vint(0));
 }
 
 }  // namespace detail
@@ -51,8 +53,8 @@ void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc,
   RASTER_ASSERT(kRefine == (tc.refine != nullptr));
   RASTER_ASSERT(tc.sample_x >= -kSubPixel / 2 && tc.sample_x < kSubPixel / 2 && tc.sample_y >= -kSubPixel / 2 &&
                 tc.sample_y < kSubPixel / 2);
-  auto emit = [&](int px, int py, vmask cover) {
-    RASTER_ASSERT((px & 3) == 0 && (py & 1) == 0);  // packets start on 4x2 boundaries
+  auto emit = [&](int px, int py, lanes::vmask cover) {
+    RASTER_ASSERT((px & 3) == 0 && (py & (kPacketH - 1)) == 0);  // packets start on packet boundaries
     if constexpr (kRefine) {
       cover = cover && detail::refine_mask(tc, px, py);
       if (xsimd::none(cover)) return;
@@ -85,13 +87,13 @@ void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc,
     return int64_t(std::min(e.A[k], 0)) * (s - 1) + int64_t(std::min(e.B[k], 0)) * (s - 1);
   };
   int64_t rej4[3], acc4[3], rej16[3], acc16[3];
-  vint lane_e[3];
+  lanes::vint lane_e[3];
   for (int k = 0; k < 3; ++k) {
     rej4[k] = reject_off(k, 4);
     acc4[k] = accept_off(k, 4);
     rej16[k] = reject_off(k, 16);
     acc16[k] = accept_off(k, 16);
-    lane_e[k] = vint(e.A[k]) * detail::lane_dxi() + vint(e.B[k]) * detail::lane_dyi();
+    lane_e[k] = lanes::vint(e.A[k]) * detail::lane_dxi() + lanes::vint(e.B[k]) * detail::lane_dyi();
   }
 
   // One 4x4 block at (bx, by); `full` when known covered.
@@ -107,27 +109,27 @@ void raster_triangle(const P& prog, const TriSetup<N>& t, const TileContext& tc,
         all_in = all_in && (c[k] + acc4[k] >= 0);
       }
       if (!all_in) {
-        // Partial: per-pixel tests; |values| < 2^27 here (fixed_point.h).
-        for (int half = 0; half < 2; ++half) {
-          vint m = vint(0);
+        // Partial: per-pixel tests, a packet at a time (4 / kPacketH packets per
+        // block); |values| < 2^27 here (fixed_point.h).
+        for (int dy = 0; dy < 4; dy += kPacketH) {
+          lanes::vint m = lanes::vint(0);
           for (int k = 0; k < 3; ++k) {
             // An edge that contains the whole block can be far from it (its value
             // needs 64 bits): any positive value will do. A crossing edge is
             // within 3 (|A| + |B|) < 2^26 of zero here.
-            RASTER_ASSERT(c[k] + acc4[k] >= 0 || std::abs(c[k] + int64_t(e.B[k]) * (2 * half)) < (int64_t(1) << 27));
+            RASTER_ASSERT(c[k] + acc4[k] >= 0 || std::abs(c[k] + int64_t(e.B[k]) * dy) < (int64_t(1) << 27));
             const int32_t base =
-                c[k] + acc4[k] >= 0 ? (int32_t(1) << 30) : static_cast<int32_t>(c[k] + int64_t(e.B[k]) * (2 * half));
-            m = m | (vint(base) + lane_e[k]);
+                c[k] + acc4[k] >= 0 ? (int32_t(1) << 30) : static_cast<int32_t>(c[k] + int64_t(e.B[k]) * dy);
+            m = m | (lanes::vint(base) + lane_e[k]);
           }
-          const vmask cover = xsimd::bool_cast(m >= vint(0));
-          if (xsimd::any(cover)) emit(bx, by + 2 * half, cover);
+          const lanes::vmask cover = xsimd::bool_cast(m >= lanes::vint(0));
+          if (xsimd::any(cover)) emit(bx, by + dy, cover);
         }
         return;
       }
     }
-    const vmask all = vfloat(0.f) == vfloat(0.f);  // (the bool constructor is slow in xsimd 8.1)
-    emit(bx, by, all);
-    emit(bx, by + 2, all);
+    const lanes::vmask all = lanes::vfloat(0.f) == lanes::vfloat(0.f);  // (the bool constructor is slow in xsimd 8.1)
+    for (int dy = 0; dy < 4; dy += kPacketH) emit(bx, by + dy, all);
   };
 
   const int bx0 = rx0 & ~3, by0 = ry0 & ~3;

@@ -13,11 +13,11 @@
 #include <cstdint>
 #include <vector>
 
+#include "lanes/gather.h"
 #include "raster/check.h"
 #include "raster/framebuffer.h"
 #include "raster/packet.h"
 #include "raster/setup.h"
-#include "raster/simd.h"
 #include "raster/tile.h"
 
 namespace raster {
@@ -60,25 +60,26 @@ inline void store_attrs(const TriSetup<N>& t, float* a) {
 /// The planes of each lane's triangle from the deferred attribute buffer, lane l's
 /// at attrs + off[l] (store_attrs' layout).
 template <int N>
-[[gnu::always_inline]] inline LanePlanes<N> gather_planes(const float* attrs, const vint& off) {
+[[gnu::always_inline]] inline LanePlanes<N> gather_planes(const float* attrs, const lanes::vint& off) {
   LanePlanes<N> p;
-  p.x0 = gather(attrs, off), p.y0 = gather(attrs + 1, off);
-  for (int k = 0; k < 3; ++k) p.w[k] = gather(attrs + 2 + k, off);
+  p.x0 = lanes::gather(attrs, off), p.y0 = lanes::gather(attrs + 1, off);
+  for (int k = 0; k < 3; ++k) p.w[k] = lanes::gather(attrs + 2 + k, off);
   for (int i = 0; i < N; ++i)
-    for (int k = 0; k < 3; ++k) p.v[i][k] = gather(attrs + 5 + 3 * i + k, off);
+    for (int k = 0; k < 3; ++k) p.v[i][k] = lanes::gather(attrs + 5 + 3 * i + k, off);
   return p;
 }
 
 /// Deferred shading, visibility pass: depth test and write, and the triangle id of
 /// each winning pixel; shading happens once per pixel in shade_deferred().
 template <int N, bool kTest, bool kWrite>
-inline void visibility_packet(const TriSetup<N>& t, const TileContext& tc, int px, int py, vmask cover, int32_t id) {
-  vfloat z, old_z;
+inline void visibility_packet(const TriSetup<N>& t, const TileContext& tc, int px, int py, lanes::vmask cover,
+                              int32_t id) {
+  lanes::vfloat z, old_z;
   cover = depth_test<N, kTest, kWrite>(t, tc, px, py, cover, z, old_z);
   if (kTest && xsimd::none(cover)) return;
   const int idx = tile_index(px, py);
   int32_t* vp = tc.tb->vis + idx;
-  xsimd::select(xsimd::bool_cast(cover), vint(id), vint::load_aligned(vp)).store_aligned(vp);
+  xsimd::select(xsimd::bool_cast(cover), lanes::vint(id), lanes::vint::load_aligned(vp)).store_aligned(vp);
   if constexpr (kWrite) xsimd::select(cover, z, old_z).store_aligned(tc.tb->depth + idx);
 }
 
@@ -86,19 +87,19 @@ inline void visibility_packet(const TriSetup<N>& t, const TileContext& tc, int p
 /// in each lane the triangle (of `local`, per lane) of the first lane of its 2x2 quad
 /// still to do, cover the lanes to do whose triangle that is.
 template <class Pass>
-inline void quad_passes(const vint& local, vimask todo, const Pass& pass) {
-  alignas(64) int32_t loc[kLanes], left[kLanes], rep[kLanes];
+inline void quad_passes(const lanes::vint& local, lanes::vimask todo, const Pass& pass) {
+  alignas(64) int32_t loc[lanes::kLanes], left[lanes::kLanes], rep[lanes::kLanes];
   local.store_aligned(loc);
   while (xsimd::any(todo)) {
-    xsimd::select(todo, vint(1), vint(0)).store_aligned(left);
-    for (int q = 0; q < kLanes; q += 4) {
+    xsimd::select(todo, lanes::vint(1), lanes::vint(0)).store_aligned(left);
+    for (int q = 0; q < lanes::kLanes; q += 4) {
       int r = loc[q];
       for (int l = q + 3; l >= q; --l)
         if (left[l]) r = loc[l];
       for (int l = q; l < q + 4; ++l) rep[l] = r;
     }
-    const vint rv = vint::load_aligned(rep);
-    const vimask cover = todo && (local == rv);
+    const lanes::vint rv = lanes::vint::load_aligned(rep);
+    const lanes::vimask cover = todo && (local == rv);
     pass(rv, cover);
     todo = todo && !cover;
   }
@@ -114,30 +115,30 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
   RASTER_ASSERT(first <= end && kRefine == (tc.refine != nullptr));
   constexpr int S = kAttrStride<N>;
   // only: the lanes that may be shaded (the refined pixels under adaptive supersampling)
-  const auto packet = [&](int px, int py, vimask only) {
-    const vint id = vint::load_aligned(tc.tb->vis + tile_index(px, py));
-    const vimask mine = (id >= vint(first)) && (id < vint(end)) && only;
+  const auto packet = [&](int px, int py, lanes::vimask only) {
+    const lanes::vint id = lanes::vint::load_aligned(tc.tb->vis + tile_index(px, py));
+    const lanes::vimask mine = (id >= lanes::vint(first)) && (id < lanes::vint(end)) && only;
     if (xsimd::none(mine)) return;
-    const vint local = xsimd::select(mine, id - vint(first), vint(0));
+    const lanes::vint local = xsimd::select(mine, id - lanes::vint(first), lanes::vint(0));
     const int32_t l0 = local.get(0);
     LanePlanes<N> pl;
-    if (xsimd::all(local == vint(l0))) {
+    if (xsimd::all(local == lanes::vint(l0))) {
       const float* a = attrs + size_t(l0) * S;
-      pl.x0 = vfloat(a[0]), pl.y0 = vfloat(a[1]);
-      for (int k = 0; k < 3; ++k) pl.w[k] = vfloat(a[2 + k]);
+      pl.x0 = lanes::vfloat(a[0]), pl.y0 = lanes::vfloat(a[1]);
+      for (int k = 0; k < 3; ++k) pl.w[k] = lanes::vfloat(a[2 + k]);
       for (int i = 0; i < N; ++i)
-        for (int k = 0; k < 3; ++k) pl.v[i][k] = vfloat(a[5 + 3 * i + k]);
+        for (int k = 0; k < 3; ++k) pl.v[i][k] = lanes::vfloat(a[5 + 3 * i + k]);
     } else if constexpr (WantsQuadDerivatives<P>) {
       // Quad derivatives: each quad is shaded once per triangle it shows, all four
       // lanes from that triangle's planes (those it does not cover are helpers), as
       // forward shading does, so the differences stay within one triangle.
-      quad_passes(local, mine, [&](const vint& rep, vimask cover) {
-        shade_lanes<P, N, kFloat, kRef>(prog, gather_planes<N>(attrs, rep * vint(S)), tc, px, py,
+      quad_passes(local, mine, [&](const lanes::vint& rep, lanes::vimask cover) {
+        shade_lanes<P, N, kFloat, kRef>(prog, gather_planes<N>(attrs, rep * lanes::vint(S)), tc, px, py,
                                         xsimd::bool_cast(cover));
       });
       return;
     } else {
-      pl = gather_planes<N>(attrs, local * vint(S));
+      pl = gather_planes<N>(attrs, local * lanes::vint(S));
     }
     shade_lanes<P, N, kFloat, kRef>(prog, pl, tc, px, py, xsimd::bool_cast(mine));
   };
@@ -147,29 +148,29 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
     for (int p = 0; p < tc.refine->npackets; ++p) {
       const int i0 = tc.refine->packets[p];
       const TilePixel o = packet_origin(i0);
-      alignas(64) int32_t r[kLanes];
-      for (int l = 0; l < kLanes; ++l) r[l] = tc.refine->pixel[i0 + l];
-      packet(o.x, o.y, vint::load_aligned(r) != vint(0));
+      alignas(64) int32_t r[lanes::kLanes];
+      for (int l = 0; l < lanes::kLanes; ++l) r[l] = tc.refine->pixel[i0 + l];
+      packet(o.x, o.y, lanes::vint::load_aligned(r) != lanes::vint(0));
     }
   } else if constexpr (kRefine) {
     // Adaptive: only the refined packets, about half of whose lanes are drawn. This
     // draw's pixels there are packed eight at a time into full packets, each lane
     // with its own pixel, and shaded with shade_lanes' arithmetic per lane (the
     // same bits), then scattered back.
-    alignas(64) int32_t off[kLanes], pix[kLanes];
-    alignas(64) float bx[kLanes], by[kLanes], dx[kLanes], dy[kLanes];
+    alignas(64) int32_t off[lanes::kLanes], pix[lanes::kLanes];
+    alignas(64) float bx[lanes::kLanes], by[lanes::kLanes], dx[lanes::kLanes], dy[lanes::kLanes];
     int n = 0;
     const auto flush = [&] {
-      for (int l = n; l < kLanes; ++l)  // idle lanes repeat the first (masked off)
+      for (int l = n; l < lanes::kLanes; ++l)  // idle lanes repeat the first (masked off)
         off[l] = off[0], pix[l] = pix[0], bx[l] = bx[0], by[l] = by[0], dx[l] = dx[0], dy[l] = dy[0];
-      const LanePlanes<N> pl = gather_planes<N>(attrs, vint::load_aligned(off));
-      const vfloat fx = vfloat::load_aligned(bx) + vfloat::load_aligned(dx) - pl.x0;
-      const vfloat fy = vfloat::load_aligned(by) + vfloat::load_aligned(dy) - pl.y0;
-      const vmask cover = xsimd::bool_cast(lane_index() < vint(n));
+      const LanePlanes<N> pl = gather_planes<N>(attrs, lanes::vint::load_aligned(off));
+      const lanes::vfloat fx = lanes::vfloat::load_aligned(bx) + lanes::vfloat::load_aligned(dx) - pl.x0;
+      const lanes::vfloat fy = lanes::vfloat::load_aligned(by) + lanes::vfloat::load_aligned(dy) - pl.y0;
+      const lanes::vmask cover = xsimd::bool_cast(lane_index() < lanes::vint(n));
       auto c = shade_at<P, N, kRef>(prog, pl, tc, fx, fy, cover);
-      alignas(64) uint32_t c8[kLanes];
-      xsimd::bitwise_cast<vuint>(pack_rgba8(c.r, c.g, c.b, c.a)).store_aligned(c8);
-      alignas(64) float cf[4][kLanes];
+      alignas(64) uint32_t c8[lanes::kLanes];
+      xsimd::bitwise_cast<lanes::vuint>(pack_rgba8(c.r, c.g, c.b, c.a)).store_aligned(c8);
+      alignas(64) float cf[4][lanes::kLanes];
       if constexpr (kFloat)
         c.r.store_aligned(cf[0]), c.g.store_aligned(cf[1]), c.b.store_aligned(cf[2]), c.a.store_aligned(cf[3]);
       for (int l = 0; l < n; ++l) {
@@ -184,18 +185,18 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
       const TilePixel o = packet_origin(i0);
       const float px = float(tc.x0 + o.x) + tc.cx(), py = float(tc.y0 + o.y) + tc.cy();
       const int32_t* vis = tc.tb->vis + i0;
-      for (int l = 0; l < kLanes; ++l) {
+      for (int l = 0; l < lanes::kLanes; ++l) {
         if (vis[l] < first || vis[l] >= end) continue;
         off[n] = (vis[l] - first) * S, pix[n] = i0 + l;
         bx[n] = px, by[n] = py, dx[n] = float(kLaneX[l]), dy[n] = float(kLaneY[l]);
-        if (++n == kLanes) flush();
+        if (++n == lanes::kLanes) flush();
       }
     }
     if (n > 0) flush();
   } else {
     const int w = tc.x1 - tc.x0 + 1, h = tc.y1 - tc.y0 + 1;
-    for (int py = 0; py < h; py += 2)
-      for (int px = 0; px < w; px += 4) packet(px, py, vint(0) == vint(0));
+    for (int py = 0; py < h; py += kPacketH)
+      for (int px = 0; px < w; px += kPacketW) packet(px, py, lanes::vint(0) == lanes::vint(0));
   }
 }
 

@@ -17,8 +17,8 @@ namespace detail {
 /// test, shading, colour and depth writes.
 template <class P, int N, bool kTest, bool kWrite, bool kFloat, bool kRef>
 [[gnu::always_inline]] inline void shade_packet(const P& prog, const TriSetup<N>& t, const TileContext& tc, int px,
-                                                int py, vmask cover) {
-  vfloat z, old_z;
+                                                int py, lanes::vmask cover) {
+  lanes::vfloat z, old_z;
   cover = depth_test<N, kTest, kWrite>(t, tc, px, py, cover, z, old_z);
   if (kTest && xsimd::none(cover)) return;
   shade_lanes<P, N, kFloat, kRef>(prog, broadcast_planes(t), tc, px, py, cover);

@@ -8,14 +8,15 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <vector>
 
+#include "lanes/lanes.h"
 #include "raster/check.h"
 #include "raster/fixed_point.h"
-#include "raster/simd.h"
 
 namespace raster {
 
@@ -48,31 +49,56 @@ inline uint32_t pack_rgba8(const float c[4]) {
   return uint32_t(to_unorm8(c[0])) | uint32_t(to_unorm8(c[1])) << 8 | uint32_t(to_unorm8(c[2])) << 16 |
          uint32_t(to_unorm8(c[3])) << 24;
 }
-[[gnu::always_inline]] inline vint to_unorm8(const vfloat& v) {
+[[gnu::always_inline]] inline lanes::vint to_unorm8(const lanes::vfloat& v) {
   // max(v, 0) returns 0 for NaN (the second operand wins on x86 and in xsimd's
   // generic kernel), matching the scalar version.
-  const vfloat c = xsimd::min(xsimd::max(v, vfloat(0.f)), vfloat(1.f));
-  return xsimd::batch_cast<int32_t>(xsimd::fma(c, vfloat(255.f), vfloat(0.5f)));  // truncation = floor here
+  const lanes::vfloat c = xsimd::min(xsimd::max(v, lanes::vfloat(0.f)), lanes::vfloat(1.f));
+  return xsimd::batch_cast<int32_t>(
+      xsimd::fma(c, lanes::vfloat(255.f), lanes::vfloat(0.5f)));  // truncation = floor here
 }
-[[gnu::always_inline]] inline vint pack_rgba8(const vfloat& r, const vfloat& g, const vfloat& b, const vfloat& a) {
+[[gnu::always_inline]] inline lanes::vint pack_rgba8(const lanes::vfloat& r, const lanes::vfloat& g,
+                                                     const lanes::vfloat& b, const lanes::vfloat& a) {
   return to_unorm8(r) | (to_unorm8(g) << 8) | (to_unorm8(b) << 16) | (to_unorm8(a) << 24);
 }
+
+/// Packet layout, from the width: a packet of kLanes lanes is kPacketW x kPacketH
+/// pixels, kLanes / 4 2x2 quads, quad q at (2 (q & 1), 2 (q >> 1)) and lane
+/// 4 q + 2 dy + dx its pixel (dx, dy): 8 lanes are 4x2 pixels (two quads side by
+/// side), 16 lanes 4x4 (two rows of two). The tile buffers hold the packets row-major
+/// over the tile's kPacketW x kPacketH blocks, each packet's lanes in lane order.
+inline constexpr int kPacketW = 4;
+inline constexpr int kPacketH = lanes::kLanes / 4;
+inline constexpr int kPacketShiftY = kPacketH == 4 ? 2 : 1;  // log2(kPacketH)
+static_assert(kPacketH == 1 << kPacketShiftY && kTileSize % kPacketH == 0);
+
+/// The lane of pixel (x, y) of a packet (x < kPacketW, y < kPacketH).
+inline constexpr int packet_lane(int x, int y) { return ((x >> 1) + 2 * (y >> 1)) * 4 + (y & 1) * 2 + (x & 1); }
 
 /// Index of pixel (x, y) of a tile in the packet-ordered tile buffers.
 inline constexpr int tile_index(int x, int y) {
   RASTER_ASSERT(x >= 0 && x < kTileSize && y >= 0 && y < kTileSize);
-  return ((y >> 1) * (kTileSize / 4) + (x >> 2)) * kLanes + ((x >> 1) & 1) * 4 + (y & 1) * 2 + (x & 1);
+  return ((y >> kPacketShiftY) * (kTileSize / 4) + (x >> 2)) * lanes::kLanes + packet_lane(x & 3, y & (kPacketH - 1));
 }
-static_assert(kLanes == 8, "tile_index assumes 8-lane packets (4x2 pixels)");
 /// tile_index() per lane.
-inline vint tile_index(const vint& x, const vint& y) {
-  return ((y >> 1) * vint(kTileSize / 4) + (x >> 2)) * vint(kLanes) + ((x >> 1) & vint(1)) * vint(4) +
-         (y & vint(1)) * vint(2) + (x & vint(1));
+inline lanes::vint tile_index(const lanes::vint& x, const lanes::vint& y) {
+  using lanes::vint;
+  vint i = ((y >> kPacketShiftY) * vint(kTileSize / 4) + (x >> 2)) * vint(lanes::kLanes) +
+           ((x >> 1) & vint(1)) * vint(4) + (y & vint(1)) * vint(2) + (x & vint(1));
+  if constexpr (kPacketH > 2) i = i + ((y >> 1) & vint(kPacketH / 2 - 1)) * vint(8);
+  return i;
 }
 
-/// Pixel offsets of lane l within its 4x2 packet, in the order tile_index() lays out.
-inline constexpr int kLaneX[kLanes] = {0, 1, 0, 1, 2, 3, 2, 3};
-inline constexpr int kLaneY[kLanes] = {0, 0, 1, 1, 0, 0, 1, 1};
+/// Pixel offsets of lane l within its packet, in the order tile_index() lays out.
+inline constexpr auto kLaneX = [] {
+  std::array<int, lanes::kLanes> a{};
+  for (int l = 0; l < lanes::kLanes; ++l) a[size_t(l)] = 2 * ((l >> 2) & 1) + (l & 1);
+  return a;
+}();
+inline constexpr auto kLaneY = [] {
+  std::array<int, lanes::kLanes> a{};
+  for (int l = 0; l < lanes::kLanes; ++l) a[size_t(l)] = 2 * (l >> 3) + ((l >> 1) & 1);
+  return a;
+}();
 
 /// A tile-relative pixel.
 struct TilePixel {
@@ -81,8 +107,8 @@ struct TilePixel {
 /// The pixel of the first lane of the packet stored from index i0 (a multiple of
 /// kLanes) on: the inverse of tile_index() for packets.
 inline constexpr TilePixel packet_origin(int i0) {
-  const int q = i0 / kLanes;  // packets are stored row-major over the tile's 4x2 blocks
-  return {q % (kTileSize / 4) * 4, q / (kTileSize / 4) * 2};
+  const int q = i0 / lanes::kLanes;  // packets are stored row-major over the tile's packet blocks
+  return {q % (kTileSize / 4) * 4, q / (kTileSize / 4) * kPacketH};
 }
 
 /// The cache-resident buffers of one tile being rendered.
@@ -108,14 +134,14 @@ struct alignas(64) TileBuffers {
     const uint32_t c8 = pack_rgba8(cv.colour);
     for (int p = 0; p < n; ++p) {
       const int i0 = packets[p];
-      for (int i = i0; i < i0 + kLanes; ++i) {
+      for (int i = i0; i < i0 + lanes::kLanes; ++i) {
         colour8[i] = c8;
         depth[i] = cv.depth;
         if (vis_too) vis[i] = -1;
       }
       if (float_colour)
         for (int c = 0; c < 4; ++c)
-          for (int i = i0; i < i0 + kLanes; ++i) colourf[c][i] = cv.colour[c];
+          for (int i = i0; i < i0 + lanes::kLanes; ++i) colourf[c][i] = cv.colour[c];
     }
   }
 };
@@ -174,15 +200,17 @@ struct PixelMask {
 };
 
 namespace detail {
-/// [n]: the eight lane bytes (0xFF / 0) of a 4x2 packet whose upper row has the
-/// pixel bits n & 15 and whose lower row n >> 4 (bit x: column x).
+/// [n]: the eight lane bytes (0xFF / 0) of two rows of a packet (lanes 0..7: the
+/// whole 4x2 packet of 8 lanes, or rows 0-1 and then 2-3 of a 4x4 one, whose lanes
+/// 8..15 repeat the layout of 0..7 two rows down) whose upper row has the pixel bits
+/// n & 15 and whose lower row n >> 4 (bit x: column x).
 inline constexpr auto kPacketLanes = [] {
   struct Table {
     uint64_t v[256];
   } t{};
   for (int n = 0; n < 256; ++n)
-    for (int l = 0; l < kLanes; ++l)
-      if (n >> (kLaneY[l] * 4 + kLaneX[l]) & 1) t.v[n] |= uint64_t(0xFF) << (8 * l);
+    for (int l = 0; l < 8; ++l)
+      if (n >> (kLaneY[size_t(l)] * 4 + kLaneX[size_t(l)]) & 1) t.v[n] |= uint64_t(0xFF) << (8 * l);
   return t;
 }();
 }  // namespace detail
@@ -190,8 +218,8 @@ inline constexpr auto kPacketLanes = [] {
 /// The pixels of one tile that adaptive supersampling samples (TileContext::refine),
 /// with the coarser views the rasterizer skips by.
 struct RefineTile {
-  alignas(64) uint8_t pixel[kTileSize * kTileSize];  ///< tile_index() order: 0xFF sampled, 0 not
-  uint16_t packets[kTileSize * kTileSize / kLanes];  ///< first lanes of the packets with a sampled pixel
+  alignas(64) uint8_t pixel[kTileSize * kTileSize];         ///< tile_index() order: 0xFF sampled, 0 not
+  uint16_t packets[kTileSize * kTileSize / lanes::kLanes];  ///< first lanes of the packets with a sampled pixel
   int npackets = 0;
   uint16_t rows4[kTileSize / 4];  ///< per row of 4x4 blocks: bit bx / 4 set when block (bx, by) has one
   static_assert(kTileSize / 4 <= 16, "rows4 holds one bit per 4x4 block column");
@@ -220,15 +248,17 @@ struct RefineTile {
     const int h = std::min(kTileSize, m.height - tile / m.tiles_x * kTileSize);
     const uint64_t inside = w >= kTileSize ? ~uint64_t(0) : (uint64_t(1) << w) - 1;
     std::memset(pixel, 0, sizeof pixel);
-    for (int y = 0; y < h; y += 2) {
-      const uint64_t a = r[y] & inside, b = y + 1 < h ? r[y + 1] & inside : 0;
-      uint64_t any = a | b;
+    for (int y = 0; y < h; y += kPacketH) {
+      uint64_t row[kPacketH], any = 0;  // the packet's rows
+      for (int k = 0; k < kPacketH; ++k) any |= row[k] = y + k < h ? r[y + k] & inside : 0;
       while (any) {  // the 4-pixel groups with a set bit, left to right
         const int x = __builtin_ctzll(any) & ~3;
         any &= ~(uint64_t(0xF) << x);
-        const uint64_t lanes = detail::kPacketLanes.v[(a >> x & 0xFu) | (b >> x & 0xFu) << 4];
         const int i = tile_index(x, y);
-        std::memcpy(pixel + i, &lanes, kLanes);
+        for (int k = 0; k < kPacketH; k += 2) {  // two rows = 8 lanes at a time
+          const uint64_t bytes = detail::kPacketLanes.v[(row[k] >> x & 0xFu) | (row[k + 1] >> x & 0xFu) << 4];
+          std::memcpy(pixel + i + 4 * k, &bytes, 8);
+        }
         rows4[y >> 2] = uint16_t(rows4[y >> 2] | 1u << (x >> 2));
         packets[npackets++] = uint16_t(i);
       }

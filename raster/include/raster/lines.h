@@ -10,13 +10,13 @@
 #include <cmath>
 #include <cstdint>
 
+#include "lanes/gather.h"
 #include "raster/check.h"
 #include "raster/clip.h"
 #include "raster/framebuffer.h"
 #include "raster/program.h"
 #include "raster/reference.h"
 #include "raster/setup.h"
-#include "raster/simd.h"
 #include "raster/tile.h"
 
 namespace raster {
@@ -97,50 +97,51 @@ void line_steps(const P& prog, const LineSetup<N>& l, const TileContext& tc, boo
   constexpr int K = P::kDerivatives > 0 ? P::kDerivatives : 1;
   TileBuffers& tb = *tc.tb;
   const float dx = l.xb - l.xa, dy = l.yb - l.ya;
-  const vfloat zero(0.f), one(1.f);
-  const vfloat m_base(xmajor ? l.ya : l.xa), m_step(xmajor ? dy : dx);
+  const lanes::vfloat zero(0.f), one(1.f);
+  const lanes::vfloat m_base(xmajor ? l.ya : l.xa), m_step(xmajor ? dy : dx);
   const int m0 = xmajor ? tc.y0 : tc.x0, m1 = xmajor ? tc.y1 : tc.x1;  // the tile's minor range
-  vfloat d[K];
+  lanes::vfloat d[K];
   for (auto& v : d) v = zero;
-  alignas(64) int32_t idx[kLanes];
-  alignas(64) uint32_t c8[kLanes];
-  alignas(64) float zs[kLanes], cf[4][kLanes];
-  for (int i = i0; i <= i1; i += kLanes) {
-    const int ie = std::min(i + kLanes - 1, i1);
+  alignas(64) int32_t idx[lanes::kLanes];
+  alignas(64) uint32_t c8[lanes::kLanes];
+  alignas(64) float zs[lanes::kLanes], cf[4][lanes::kLanes];
+  for (int i = i0; i <= i1; i += lanes::kLanes) {
+    const int ie = std::min(i + lanes::kLanes - 1, i1);
     // adaptive: the packet skipped when no pixel its steps can draw is sampled
     if (kRefine && !line_steps_sampled(tc, xmajor, i, ie, minor_at(i), minor_at(ie))) continue;
-    const vint ii = vint(i) + lane_index();
-    const vfloat u = (xsimd::to_float(ii) + vfloat(0.5f) - vfloat(a0)) / vfloat(len);
-    const vfloat s = xsimd::select(u < zero, zero, xsimd::select(one < u, one, u));  // std::clamp
-    const vfloat minor = m_base + s * m_step;
-    const vint j = xmajor ? xsimd::to_int(xsimd::floor(minor)) : xsimd::to_int(xsimd::ceil(minor)) - vint(1);
-    const vimask in = (ii <= vint(i1)) && (j >= vint(m0)) && (j <= vint(m1));
+    const lanes::vint ii = lanes::vint(i) + lane_index();
+    const lanes::vfloat u = (xsimd::to_float(ii) + lanes::vfloat(0.5f) - lanes::vfloat(a0)) / lanes::vfloat(len);
+    const lanes::vfloat s = xsimd::select(u < zero, zero, xsimd::select(one < u, one, u));  // std::clamp
+    const lanes::vfloat minor = m_base + s * m_step;
+    const lanes::vint j =
+        xmajor ? xsimd::to_int(xsimd::floor(minor)) : xsimd::to_int(xsimd::ceil(minor)) - lanes::vint(1);
+    const lanes::vimask in = (ii <= lanes::vint(i1)) && (j >= lanes::vint(m0)) && (j <= lanes::vint(m1));
     if (xsimd::none(in)) continue;
     // the lanes' tile indices, those outside the tile at 0
-    const vint ti =
-        xsimd::select(in, tile_index((xmajor ? ii : j) - vint(tc.x0), (xmajor ? j : ii) - vint(tc.y0)), vint(0));
+    const lanes::vint ti = xsimd::select(
+        in, tile_index((xmajor ? ii : j) - lanes::vint(tc.x0), (xmajor ? j : ii) - lanes::vint(tc.y0)), lanes::vint(0));
     ti.store_aligned(idx);
-    const vfloat z = vfloat(l.za) + s * vfloat(l.zb - l.za);
-    vmask live = xsimd::bool_cast(in);
+    const lanes::vfloat z = lanes::vfloat(l.za) + s * lanes::vfloat(l.zb - l.za);
+    lanes::vmask live = xsimd::bool_cast(in);
     if constexpr (kRefine) {
-      alignas(64) int32_t r[kLanes];
-      for (int k = 0; k < kLanes; ++k) r[k] = tc.refine->pixel[idx[k]];
-      live = live && xsimd::bool_cast(vint::load_aligned(r) != vint(0));
+      alignas(64) int32_t r[lanes::kLanes];
+      for (int k = 0; k < lanes::kLanes; ++k) r[k] = tc.refine->pixel[idx[k]];
+      live = live && xsimd::bool_cast(lanes::vint::load_aligned(r) != lanes::vint(0));
     }
-    if constexpr (kTest) live = live && (z <= gather(tb.depth, ti));
+    if constexpr (kTest) live = live && (z <= lanes::gather(tb.depth, ti));
     if (xsimd::none(live)) continue;
     // shade: raster_line's shade(s), per lane
-    const vfloat q = (one - s) * vfloat(l.wa) + s * vfloat(l.wb);
-    vfloat v[N > 0 ? N : 1];
-    for (int k = 0; k < N; ++k) v[k] = (vfloat(l.va[k]) + s * vfloat(l.vb[k] - l.va[k])) / q;
+    const lanes::vfloat q = (one - s) * lanes::vfloat(l.wa) + s * lanes::vfloat(l.wb);
+    lanes::vfloat v[N > 0 ? N : 1];
+    for (int k = 0; k < N; ++k) v[k] = (lanes::vfloat(l.va[k]) + s * lanes::vfloat(l.vb[k] - l.va[k])) / q;
     const auto c = call_fragment(prog, v, d, d, live);
-    xsimd::bitwise_cast<vuint>(pack_rgba8(c.r, c.g, c.b, c.a)).store_aligned(c8);
+    xsimd::bitwise_cast<lanes::vuint>(pack_rgba8(c.r, c.g, c.b, c.a)).store_aligned(c8);
     if constexpr (kFloat)
       c.r.store_aligned(cf[0]), c.g.store_aligned(cf[1]), c.b.store_aligned(cf[2]), c.a.store_aligned(cf[3]);
     if constexpr (kWrite) z.store_aligned(zs);
-    alignas(64) int32_t on[kLanes];
-    xsimd::select(xsimd::bool_cast(live), vint(1), vint(0)).store_aligned(on);
-    for (int k = 0; k < kLanes; ++k) {
+    alignas(64) int32_t on[lanes::kLanes];
+    xsimd::select(xsimd::bool_cast(live), lanes::vint(1), lanes::vint(0)).store_aligned(on);
+    for (int k = 0; k < lanes::kLanes; ++k) {
       if (!on[k]) continue;
       const int p = idx[k];
       tb.colour8[p] = c8[k];

@@ -4,16 +4,16 @@
 // (framebuffer.h: TileBuffers, tile_index): a TileContext says where the tile is,
 // how its pixels are sampled (the sample offset and derivative scale of
 // supersampling, the pixels adaptive supersampling refines) and where deferred
-// shading keeps its state. Packets are kLanes pixels of 2x2 quads (kLaneX/kLaneY);
+// shading keeps its state. Packets are lanes::kLanes pixels of 2x2 quads (kLaneX/kLaneY);
 // the lane offsets below are that layout as lane vectors.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
 
+#include "lanes/lanes.h"
 #include "raster/framebuffer.h"
 #include "raster/setup.h"
-#include "raster/simd.h"
 
 namespace raster {
 
@@ -56,43 +56,43 @@ inline TileRegion tile_region(const EdgeSetup& e, const TileContext& tc) {
 
 namespace detail {
 
-[[gnu::always_inline]] inline const vfloat& lane_dx() {
-  static const vfloat v = [] {
-    alignas(64) float a[kLanes];
-    for (int i = 0; i < kLanes; ++i) a[i] = float(kLaneX[i]);
-    return vfloat::load_aligned(a);
+[[gnu::always_inline]] inline const lanes::vfloat& lane_dx() {
+  static const lanes::vfloat v = [] {
+    alignas(64) float a[lanes::kLanes];
+    for (int i = 0; i < lanes::kLanes; ++i) a[i] = float(kLaneX[i]);
+    return lanes::vfloat::load_aligned(a);
   }();
   return v;
 }
-[[gnu::always_inline]] inline const vfloat& lane_dy() {
-  static const vfloat v = [] {
-    alignas(64) float a[kLanes];
-    for (int i = 0; i < kLanes; ++i) a[i] = float(kLaneY[i]);
-    return vfloat::load_aligned(a);
+[[gnu::always_inline]] inline const lanes::vfloat& lane_dy() {
+  static const lanes::vfloat v = [] {
+    alignas(64) float a[lanes::kLanes];
+    for (int i = 0; i < lanes::kLanes; ++i) a[i] = float(kLaneY[i]);
+    return lanes::vfloat::load_aligned(a);
   }();
   return v;
 }
-[[gnu::always_inline]] inline const vint& lane_index() {  // 0, 1, ..., kLanes - 1
-  static const vint v = [] {
-    alignas(64) int32_t a[kLanes];
-    for (int i = 0; i < kLanes; ++i) a[i] = i;
-    return vint::load_aligned(a);
+[[gnu::always_inline]] inline const lanes::vint& lane_index() {  // 0, 1, ..., lanes::kLanes - 1
+  static const lanes::vint v = [] {
+    alignas(64) int32_t a[lanes::kLanes];
+    for (int i = 0; i < lanes::kLanes; ++i) a[i] = i;
+    return lanes::vint::load_aligned(a);
   }();
   return v;
 }
-[[gnu::always_inline]] inline const vint& lane_dxi() {
-  static const vint v = [] {
-    alignas(64) int32_t a[kLanes];
-    for (int i = 0; i < kLanes; ++i) a[i] = int32_t(kLaneX[i]);
-    return vint::load_aligned(a);
+[[gnu::always_inline]] inline const lanes::vint& lane_dxi() {
+  static const lanes::vint v = [] {
+    alignas(64) int32_t a[lanes::kLanes];
+    for (int i = 0; i < lanes::kLanes; ++i) a[i] = int32_t(kLaneX[i]);
+    return lanes::vint::load_aligned(a);
   }();
   return v;
 }
-[[gnu::always_inline]] inline const vint& lane_dyi() {
-  static const vint v = [] {
-    alignas(64) int32_t a[kLanes];
-    for (int i = 0; i < kLanes; ++i) a[i] = int32_t(kLaneY[i]);
-    return vint::load_aligned(a);
+[[gnu::always_inline]] inline const lanes::vint& lane_dyi() {
+  static const lanes::vint v = [] {
+    alignas(64) int32_t a[lanes::kLanes];
+    for (int i = 0; i < lanes::kLanes; ++i) a[i] = int32_t(kLaneY[i]);
+    return lanes::vint::load_aligned(a);
   }();
   return v;
 }

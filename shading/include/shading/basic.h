@@ -3,8 +3,8 @@
 
 #include <glm/glm.hpp>
 
+#include "lanes/lanes.h"
 #include "shading/vertex.h"
-#include "textures/lanes.h"
 
 namespace shading {
 

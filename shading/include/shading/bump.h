@@ -25,10 +25,10 @@
 #include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
 
+#include "lanes/lanes.h"
 #include "shading/normalize.h"
 #include "shading/power.h"
 #include "shading/vertex.h"
-#include "textures/lanes.h"
 #include "textures/sampler.h"
 #include "textures/texture2d.h"
 

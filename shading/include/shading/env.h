@@ -31,11 +31,11 @@
 #include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
 
+#include "lanes/lanes.h"
 #include "shading/normalize.h"
 #include "shading/power.h"
 #include "shading/vertex.h"
 #include "textures/cubemap.h"
-#include "textures/lanes.h"
 #include "textures/sampler.h"
 
 namespace shading {
@@ -274,7 +274,7 @@ struct EnvFeedbackProgram {
     const F max_l(max_ls);
     const F lam = lanes::clamp(lod, F(0.f), max_l);
     const F coarse = lanes::min(lanes::floor(lam) + F(1.f), max_l);
-    constexpr int W = lanes::kIsScalar<F> ? 1 : lanes::kWidth;
+    constexpr int W = lanes::kIsScalar<F> ? 1 : lanes::kLanes;
     alignas(64) float face[W], s[W], t[W], lv[W], fv[W], lodv[W], dx[W], dy[W], dz[W];
     store(cc.face, face), store(cc.s, s), store(cc.t, t), store(coarse, lv), store(lanes::floor(lam), fv);
     store(lod, lodv), store(dir.x, dx), store(dir.y, dy), store(dir.z, dz);

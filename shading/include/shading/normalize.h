@@ -4,7 +4,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
-#include "textures/lanes.h"
+#include "lanes/lanes.h"
 
 namespace shading {
 

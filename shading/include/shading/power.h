@@ -10,7 +10,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "textures/lanes.h"
+#include "lanes/lanes.h"
 
 namespace shading {
 

@@ -4,8 +4,8 @@
 #include <array>
 #include <glm/glm.hpp>
 
+#include "lanes/lanes.h"
 #include "shading/vertex.h"
-#include "textures/lanes.h"
 
 namespace shading {
 

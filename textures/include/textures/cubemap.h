@@ -54,8 +54,8 @@
 #include <type_traits>
 #include <vector>
 
-#include "textures/gather.h"
-#include "textures/lanes.h"
+#include "lanes/gather.h"
+#include "lanes/lanes.h"
 #include "textures/sampler.h"
 #include "textures/texture2d.h"
 
@@ -197,24 +197,24 @@ inline F cube_lambda(int size, const lanes::Vec3<F>& d, const lanes::Vec3<F>& dx
 namespace detail {
 
 /// Bilinear lookup on a bordered face level, in byte units. `level` is per lane
-/// (lane::IntOf<F>: sizes and offsets gathered from the tables) or one int for the
+/// (lanes::IntOf<F>: sizes and offsets gathered from the tables) or one int for the
 /// whole packet (the level's size is then a constant).
 template <class F, class Face, class Level>
 [[gnu::always_inline]] inline Texel4<F> cube_bilinear_at(const CubeMap& c, const Face& face, F s, F t,
                                                          const Level& level) {
-  using I = lane::IntOf<F>;
+  using I = lanes::IntOf<F>;
   constexpr bool kUniformLevel = std::is_same_v<Level, int>;
   constexpr bool kUniformFace = std::is_same_v<Face, int>;
   I n;
   if constexpr (kUniformLevel)
     n = I(c.size(level));
   else
-    n = lane::gather(c.size_table(), level);
+    n = lanes::gather(c.size_table(), level);
   const I stride = n + 2;
-  const F nf = lane::to_f<F>(n);
+  const F nf = lanes::to_f<F>(n);
   // +0.5 = -0.5 to texel centres, +1 for the border
   const F x = lanes::fma(s, nf, F(0.5f)), y = lanes::fma(t, nf, F(0.5f));
-  const F x0 = lane::clamp_index(lanes::floor(x), nf), y0 = lane::clamp_index(lanes::floor(y), nf);
+  const F x0 = lanes::clamp_index(lanes::floor(x), nf), y0 = lanes::clamp_index(lanes::floor(y), nf);
   const F fx = lanes::clamp(x - x0, F(0.f), F(1.f)), fy = lanes::clamp(y - y0, F(0.f), F(1.f));
   const int32_t* p = c.texels();
   I q00, q10, q01, q11, origin;
@@ -223,18 +223,20 @@ template <class F, class Face, class Level>
     // one face and level: a coherent packet reads one window of rows (no gathers)
     const int32_t o = c.offset_table()[face * kMaxLevels + level];
     origin = I(o);
-    done = lane::window_pairs(p + o, c.row_stride(level), lane::to_index(x0), lane::to_index(y0), q00, q10, q01, q11);
+    done =
+        lanes::window_pairs(p + o, c.row_stride(level), lanes::to_index(x0), lanes::to_index(y0), q00, q10, q01, q11);
   } else {
-    origin = lane::gather(c.offset_table(), I(face) * kMaxLevels + I(level));
+    origin = lanes::gather(c.offset_table(), I(face) * kMaxLevels + I(level));
   }
   // The bordered layout keeps x0 + 1 next to x0, so each row is one texel pair.
   if (!done) {
-    const I base = origin + lane::to_index(y0) * stride + lane::to_index(x0);
-    lane::gather_pair(p, base, q00, q10);
-    lane::gather_pair(p, base + stride, q01, q11);
+    const I base = origin + lanes::to_index(y0) * stride + lanes::to_index(x0);
+    lanes::gather_pair(p, base, q00, q10);
+    lanes::gather_pair(p, base + stride, q01, q11);
   }
   const auto unpack = [](const auto& q) {
-    return Texel4<F>{lane::byte_of<F, 0>(q), lane::byte_of<F, 1>(q), lane::byte_of<F, 2>(q), lane::byte_of<F, 3>(q)};
+    return Texel4<F>{lanes::byte_of<F, 0>(q), lanes::byte_of<F, 1>(q), lanes::byte_of<F, 2>(q),
+                     lanes::byte_of<F, 3>(q)};
   };
   return lerp4(lerp4(unpack(q00), unpack(q10), fx), lerp4(unpack(q01), unpack(q11), fx), fy);
 }
@@ -243,27 +245,27 @@ template <class F, class Face, class Level>
 
 namespace detail {
 
-/// The filters on face coordinates: face per lane (lane::IntOf<F>) or one for the
+/// The filters on face coordinates: face per lane (lanes::IntOf<F>) or one for the
 /// packet (int), (s, t) on that face, lod for Trilinear.
 template <class F, class Face>
 [[gnu::always_inline]] inline lanes::Rgba<F> sample_cube_at(const CubeMap& c, const Sampler& smp, const Face& face,
                                                             const CubeCoord<F>& cc, F lod) {
-  using I = lane::IntOf<F>;
+  using I = lanes::IntOf<F>;
   if (smp.filter == Filter::kNearest) {
     const int n = c.size(0);
     const F nf = F(float(n));
-    const I i = lane::to_index(lane::clamp_index(lanes::floor(cc.s * nf), nf - F(1.f)));
-    const I j = lane::to_index(lane::clamp_index(lanes::floor(cc.t * nf), nf - F(1.f)));
+    const I i = lanes::to_index(lanes::clamp_index(lanes::floor(cc.s * nf), nf - F(1.f)));
+    const I j = lanes::to_index(lanes::clamp_index(lanes::floor(cc.t * nf), nf - F(1.f)));
     I origin;
     if constexpr (std::is_same_v<Face, int>)
       origin = I(c.offset_table()[face * kMaxLevels]);
     else
-      origin = lane::gather(c.offset_table(), face * kMaxLevels);
+      origin = lanes::gather(c.offset_table(), face * kMaxLevels);
     const I idx = origin + (j + 1) * (n + 2) + (i + 1);
-    const auto q = lane::gather(c.texels(), idx);
+    const auto q = lanes::gather(c.texels(), idx);
     const F k = F(255.f);
-    return {lane::byte_of<F, 0>(q) / k, lane::byte_of<F, 1>(q) / k, lane::byte_of<F, 2>(q) / k,
-            lane::byte_of<F, 3>(q) / k};
+    return {lanes::byte_of<F, 0>(q) / k, lanes::byte_of<F, 1>(q) / k, lanes::byte_of<F, 2>(q) / k,
+            lanes::byte_of<F, 3>(q) / k};
   }
   if (smp.filter == Filter::kBilinear) return to_rgba<Format::kRgba8, F>(cube_bilinear_at<F>(c, face, cc.s, cc.t, 0));
   const F max_l = F(std::min(float(c.levels() - 1), std::max(smp.max_lod, 0.f)));
@@ -279,9 +281,9 @@ template <class F, class Face>
     const Texel4<F> b = cube_bilinear_at<F>(c, face, cc.s, cc.t, lvl1);
     return to_rgba<Format::kRgba8, F>(lerp4(a, b, f));
   }
-  const Texel4<F> a = cube_bilinear_at<F>(c, face, cc.s, cc.t, lane::to_index(l0));
+  const Texel4<F> a = cube_bilinear_at<F>(c, face, cc.s, cc.t, lanes::to_index(l0));
   if (lanes::none(f > F(0.f))) return to_rgba<Format::kRgba8, F>(a);
-  const Texel4<F> b = cube_bilinear_at<F>(c, face, cc.s, cc.t, lane::to_index(lanes::min(l0 + F(1.f), max_l)));
+  const Texel4<F> b = cube_bilinear_at<F>(c, face, cc.s, cc.t, lanes::to_index(lanes::min(l0 + F(1.f), max_l)));
   return to_rgba<Format::kRgba8, F>(lerp4(a, b, f));
 }
 
@@ -291,7 +293,7 @@ template <class F, class Face>
 template <class F>
 inline lanes::Rgba<F> sample_cube_lod(const CubeMap& c, const Sampler& smp, const lanes::Vec3<F>& dir, F lod) {
   const CubeCoord<F> cc = cube_face_coord(dir);
-  const lane::IntOf<F> face = lane::to_index(lane::clamp_index(cc.face, F(5.f)));
+  const lanes::IntOf<F> face = lanes::to_index(lanes::clamp_index(cc.face, F(5.f)));
   return detail::sample_cube_at(c, smp, face, cc, lod);
 }
 

@@ -24,8 +24,8 @@
 
 #include <algorithm>
 
-#include "textures/gather.h"
-#include "textures/lanes.h"
+#include "lanes/gather.h"
+#include "lanes/lanes.h"
 #include "textures/texture2d.h"
 
 namespace textures {
@@ -93,7 +93,7 @@ inline F wrap_texel(Wrap w, F i, F size) {
     default:
       break;
   }
-  return lane::clamp_index(i, size - F(1.f));
+  return lanes::clamp_index(i, size - F(1.f));
 }
 
 /// Four channels in storage units (bytes 0..255 for Rgba8, floats otherwise).
@@ -103,15 +103,15 @@ struct Texel4 {
 };
 
 template <Format Fm, class F>
-inline Texel4<F> fetch(const Texture2D& t, const lane::IntOf<F>& idx) {
+inline Texel4<F> fetch(const Texture2D& t, const lanes::IntOf<F>& idx) {
   if constexpr (Fm == Format::kRgba8) {
-    const auto x = lane::gather(t.texels8(), idx);
-    return {lane::byte_of<F, 0>(x), lane::byte_of<F, 1>(x), lane::byte_of<F, 2>(x), lane::byte_of<F, 3>(x)};
+    const auto x = lanes::gather(t.texels8(), idx);
+    return {lanes::byte_of<F, 0>(x), lanes::byte_of<F, 1>(x), lanes::byte_of<F, 2>(x), lanes::byte_of<F, 3>(x)};
   } else {
     const auto i4 = idx * 4;
     const float* p = t.texels_f();
-    return {lane::gather_f<F>(p, i4), lane::gather_f<F>(p, i4 + 1), lane::gather_f<F>(p, i4 + 2),
-            lane::gather_f<F>(p, i4 + 3)};
+    return {lanes::gather_f<F>(p, i4), lanes::gather_f<F>(p, i4 + 1), lanes::gather_f<F>(p, i4 + 2),
+            lanes::gather_f<F>(p, i4 + 3)};
   }
 }
 
@@ -135,20 +135,20 @@ inline lanes::Rgba<F> to_rgba(const Texel4<F>& c) {
 /// Size and offset of the level each lane reads.
 template <class F>
 struct LevelParams {
-  lane::IntOf<F> wi, off;
+  lanes::IntOf<F> wi, off;
   F wf, hf;
 };
 /// Per-lane levels: read from the level tables (gathers for batches).
 template <class F>
-inline LevelParams<F> level_params(const Texture2D& t, const lane::IntOf<F>& level) {
-  const lane::IntOf<F> wi = lane::gather(t.width_table(), level);
-  return {wi, lane::gather(t.offset_table(), level), lane::to_f<F>(wi),
-          lane::to_f<F>(lane::gather(t.height_table(), level))};
+inline LevelParams<F> level_params(const Texture2D& t, const lanes::IntOf<F>& level) {
+  const lanes::IntOf<F> wi = lanes::gather(t.width_table(), level);
+  return {wi, lanes::gather(t.offset_table(), level), lanes::to_f<F>(wi),
+          lanes::to_f<F>(lanes::gather(t.height_table(), level))};
 }
 /// One level for all lanes: broadcast.
 template <class F>
 inline LevelParams<F> level_params_uniform(const Texture2D& t, int level) {
-  using I = lane::IntOf<F>;
+  using I = lanes::IntOf<F>;
   return {I(t.width(level)), I(t.offset_table()[level]), F(float(t.width(level))), F(float(t.height(level)))};
 }
 
@@ -173,13 +173,13 @@ inline Texel4<F> nearest_at(const Texture2D& t, const Sampler& s, F u, F v, cons
   const F wf = L.wf, hf = L.hf;
   const F x = wrap_texel(s.wrap_s, lanes::floor(wrap_coord(s.wrap_s, u, wf)), wf);
   const F y = wrap_texel(s.wrap_t, lanes::floor(wrap_coord(s.wrap_t, v, hf)), hf);
-  return fetch<Fm, F>(t, off + lane::to_index(y) * wi + lane::to_index(x));
+  return fetch<Fm, F>(t, off + lanes::to_index(y) * wi + lanes::to_index(x));
 }
 
 /// Bilinear lookup on `level` (per lane), in storage units.
 template <Format Fm, class F>
 inline Texel4<F> bilinear_at(const Texture2D& t, const Sampler& s, F u, F v, const LevelParams<F>& L) {
-  using I = lane::IntOf<F>;
+  using I = lanes::IntOf<F>;
   const I& wi = L.wi;
   const I& off = L.off;
   const F wf = L.wf, hf = L.hf;
@@ -189,9 +189,10 @@ inline Texel4<F> bilinear_at(const Texture2D& t, const Sampler& s, F u, F v, con
   const F x0 = lanes::floor(x), y0 = lanes::floor(y);
   const F fx = lanes::clamp(x - x0, F(0.f), F(1.f)), fy = lanes::clamp(y - y0, F(0.f), F(1.f));
   // wrapped indices of the 2x2 footprint
-  const I i0 = lane::to_index(wrap_texel(s.wrap_s, x0, wf)), i1 = lane::to_index(wrap_texel(s.wrap_s, x0 + F(1.f), wf));
-  const I r0 = off + lane::to_index(wrap_texel(s.wrap_t, y0, hf)) * wi;
-  const I r1 = off + lane::to_index(wrap_texel(s.wrap_t, y0 + F(1.f), hf)) * wi;
+  const I i0 = lanes::to_index(wrap_texel(s.wrap_s, x0, wf)),
+          i1 = lanes::to_index(wrap_texel(s.wrap_s, x0 + F(1.f), wf));
+  const I r0 = off + lanes::to_index(wrap_texel(s.wrap_t, y0, hf)) * wi;
+  const I r1 = off + lanes::to_index(wrap_texel(s.wrap_t, y0 + F(1.f), hf)) * wi;
   const Texel4<F> c00 = fetch<Fm, F>(t, r0 + i0), c10 = fetch<Fm, F>(t, r0 + i1);
   const Texel4<F> c01 = fetch<Fm, F>(t, r1 + i0), c11 = fetch<Fm, F>(t, r1 + i1);
   return lerp4(lerp4(c00, c10, fx), lerp4(c01, c11, fx), fy);
@@ -226,10 +227,10 @@ inline lanes::Rgba<F> sample_t(const Texture2D& t, const Sampler& s, F u, F v, F
       const detail::Texel4<F> b = detail::bilinear_at<Fm, F>(t, s, u, v, level_params_uniform<F>(t, lvl1));
       return detail::to_rgba<Fm, F>(detail::lerp4(a, b, f));
     }
-    const detail::Texel4<F> a = detail::bilinear_at<Fm, F>(t, s, u, v, level_params<F>(t, lane::to_index(l0)));
+    const detail::Texel4<F> a = detail::bilinear_at<Fm, F>(t, s, u, v, level_params<F>(t, lanes::to_index(l0)));
     if (!two) return detail::to_rgba<Fm, F>(a);
     const detail::Texel4<F> b =
-        detail::bilinear_at<Fm, F>(t, s, u, v, level_params<F>(t, lane::to_index(lanes::min(l0 + F(1.f), max_l))));
+        detail::bilinear_at<Fm, F>(t, s, u, v, level_params<F>(t, lanes::to_index(lanes::min(l0 + F(1.f), max_l))));
     return detail::to_rgba<Fm, F>(detail::lerp4(a, b, f));
   }
 }

@@ -1,33 +1,21 @@
-// gather.h: integer lanes, index conversion and gathers, for samplers written over F.
+// gather.h: index conversion and gathers, for code written over the lane type F.
 //
-// IntOf<F> is the integer lane type matching F: int32_t for scalars (float, double),
-// xsimd::batch<int32_t> for float batches. Texel indices are computed in float, made
-// safe (clamped, NaN -> 0) and converted with to_index(); every texel read then goes
-// through gather(), a plain load for scalars and a hardware gather for batches.
+// Texel indices are computed in float, made safe (clamped, NaN -> 0) and converted
+// with to_index() to IntOf<F> (lanes.h); every texel read then goes through
+// gather(), a plain load for scalars and a hardware gather for batches (xsimd 8.1
+// emulates gathers element by element): _mm256_i32gather for 8 lanes,
+// _mm512_i32gather for 16. The shortcuts of 8 lanes (gather_pair's 64-bit gathers,
+// window_pairs' row loads, byte_of's byte shuffle) give the same values as the plain
+// gathers and shifts that other widths take.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <type_traits>
 
-#include "textures/lanes.h"
+#include "lanes/lanes.h"
 
-#if defined(__AVX2__)
-#include <immintrin.h>
-#endif
-
-namespace textures::lane {
-
-template <class F>
-struct IntOfT {
-  using type = int32_t;
-};
-template <class A>
-struct IntOfT<xsimd::batch<float, A>> {
-  using type = xsimd::batch<int32_t, A>;
-};
-/// The integer lane type of F.
-template <class F>
-using IntOf = typename IntOfT<F>::type;
+namespace lanes {
 
 /// Float -> int by truncation; x must already be finite and in int range.
 template <class T, std::enable_if_t<std::is_floating_point_v<T>, int> = 0>
@@ -58,13 +46,26 @@ inline F clamp_index(F x, F hi) {
 
 /// Read p[i] per lane.
 inline int32_t gather(const int32_t* p, int32_t i) { return p[i]; }
-// xsimd 8.1 emulates gathers element by element; use the AVX2 instructions.
+inline float gather(const float* p, int32_t i) { return p[i]; }
 template <class A>
 inline xsimd::batch<int32_t, A> gather(const int32_t* p, const xsimd::batch<int32_t, A>& i) {
 #if defined(__AVX2__)
   if constexpr (xsimd::batch<int32_t, A>::size == 8) return _mm256_i32gather_epi32(p, i, 4);
 #endif
+#if defined(__AVX512F__)
+  if constexpr (xsimd::batch<int32_t, A>::size == 16) return _mm512_i32gather_epi32(i, p, 4);
+#endif
   return xsimd::batch<int32_t, A>::gather(p, i);
+}
+template <class A>
+inline xsimd::batch<float, A> gather(const float* p, const xsimd::batch<int32_t, A>& i) {
+#if defined(__AVX2__)
+  if constexpr (xsimd::batch<int32_t, A>::size == 8) return _mm256_i32gather_ps(p, i, 4);
+#endif
+#if defined(__AVX512F__)
+  if constexpr (xsimd::batch<int32_t, A>::size == 16) return _mm512_i32gather_ps(i, p, 4);
+#endif
+  return xsimd::batch<float, A>::gather(p, i);
 }
 /// Read p[i] and p[i + 1] per lane (a horizontal texel pair). Batches use two
 /// 64-bit gathers of four lanes each instead of two 32-bit gathers of eight.
@@ -163,10 +164,7 @@ inline F gather_f(const float* p, int32_t i) {
 }
 template <class F, class A>
 inline F gather_f(const float* p, const xsimd::batch<int32_t, A>& i) {
-#if defined(__AVX2__)
-  if constexpr (F::size == 8) return _mm256_i32gather_ps(p, i, 4);
-#endif
-  return F::gather(p, i);
+  return gather(p, i);
 }
 
 /// Byte k (0 = lowest) of each lane of x, as F in 0..255.
@@ -192,4 +190,4 @@ inline F byte_of(const xsimd::batch<int32_t, A>& x) {
     return xsimd::to_float((x >> (8 * K)) & xsimd::batch<int32_t, A>(0xFF));
 }
 
-}  // namespace textures::lane
+}  // namespace lanes

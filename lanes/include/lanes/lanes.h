@@ -1,40 +1,118 @@
-// lanes.h: the lane vocabulary that samplers and shaders are written over.
+// lanes.h: the one lane vocabulary of the project, templated on the width.
 //
-// Every hot function of textures/ and shading/ is a template over a lane type F:
-//   F = float         the scalar instance: the reference, used by unit tests and
-//                     the reference renderer (and F = double for the latter);
-//   F = lanes::vfloat an xsimd batch of kWidth floats: the instance that renders.
-// Mask<F> is bool for scalars and the batch's batch_bool for vectors. The free
-// functions below (select, any, sqrt, ...) have one overload per kind, so a
-// function body written once compiles for both. Vec3<F>/Vec2<F> are the small
-// vector types of shaders (GLM cannot hold a batch).
+// Every hot function (raster's packets, textures' samplers, shading's shaders,
+// metrics' per-pixel maths) is a template over a lane type F:
+//   F = float, double   the scalar instance (width 1): the reference, used by unit
+//                       tests and the reference renderer;
+//   F = Float<N>        an xsimd batch of N floats, N = 8 (AVX2 + FMA) or 16 (AVX-512).
+// The build renders with one width, kLanes (RASTER_LANES, set by CMake: 8 by default,
+// 16 where the compiler targets AVX-512), whose types are vfloat, vint, vuint, vmask,
+// vimask; other widths can be instantiated next to it (tests compare 16 lanes with 8).
+// Mask<F> is bool for scalars and the batch's batch_bool for vectors, IntOf<F> the
+// matching integer lanes. The free functions below (select, any, sqrt, ...) have one
+// overload per kind, so a function body written once compiles for every width.
+// Vec3<F>/Vec2<F> are the small vector types of shaders (GLM cannot hold a batch).
 //
-// Packet layout (set by raster/, relied on by the quad derivatives): lane 4*q + (2*dy + dx) is
-// pixel (dx, dy) of 2x2 quad q; quads of one packet sit side by side in x.
+// Same bytes at every width: each per-lane operation computes the same IEEE result
+// at 8 and 16 lanes. xsimd 8.1 has no fused multiply-add kernel for AVX-512 (its
+// generic one is x * y + z, two roundings unless the compiler contracts it), so the
+// fused ones are declared below before xsimd's API is read (its math functions,
+// exp, log, pow, call them too); its AVX-512 rsqrt and int -> float bitwise_cast do
+// not compile and are not used (rsqrt_fast, bitwise_cast here).
+//
+// Packet layout (set by raster/, relied on by the quad derivatives): a packet of N
+// lanes is N / 4 2x2 quads; lane 4*q + (2*dy + dx) is pixel (dx, dy) of quad q
+// (raster/framebuffer.h places the quads: 4x2 pixels for 8 lanes, 4x4 for 16).
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <type_traits>
-#include <xsimd/xsimd.hpp>
 
-// RASTER_SIMD_FMA3_AVX2 spells RASTER_SIMD_ARCH=xsimd::fma3<xsimd::avx2> without the
-// '<' '>' that pkg-config escapes in Cflags (shaderlab-raster.pc).
-#if !defined(RASTER_SIMD_ARCH) && defined(RASTER_SIMD_FMA3_AVX2)
-#define RASTER_SIMD_ARCH xsimd::fma3<xsimd::avx2>
+#if defined(__AVX2__)
+#include <immintrin.h>
 #endif
-#ifndef RASTER_SIMD_ARCH
-#error "RASTER_SIMD_ARCH must name the xsimd architecture (set by CMake or pkg-config)"
+
+#ifndef RASTER_LANES
+#define RASTER_LANES 8
 #endif
+
+#if defined(__AVX512F__)
+// The fused multiply-adds of AVX-512 floats, declared where xsimd's API (read last,
+// by xsimd.hpp) finds them: xsimd.hpp's own prelude, then the batch types, then these.
+#if defined(XSIMD_HPP)
+#error "lanes/lanes.h must be included before xsimd/xsimd.hpp (it adds xsimd's AVX-512 FMA kernels)"
+#endif
+#ifndef XSIMD_NO_DISCARD
+#define XSIMD_NO_DISCARD __attribute__((warn_unused_result))
+#endif
+#include <xsimd/arch/xsimd_scalar.hpp>
+#include <xsimd/config/xsimd_config.hpp>
+#include <xsimd/memory/xsimd_aligned_allocator.hpp>
+#include <xsimd/types/xsimd_batch.hpp>
+namespace xsimd::kernel {
+template <class A>
+inline batch<float, A> fma(batch<float, A> const& x, batch<float, A> const& y, batch<float, A> const& z,
+                           requires_arch<avx512f>) noexcept {
+  return _mm512_fmadd_ps(x, y, z);
+}
+template <class A>
+inline batch<float, A> fms(batch<float, A> const& x, batch<float, A> const& y, batch<float, A> const& z,
+                           requires_arch<avx512f>) noexcept {
+  return _mm512_fmsub_ps(x, y, z);
+}
+template <class A>
+inline batch<float, A> fnma(batch<float, A> const& x, batch<float, A> const& y, batch<float, A> const& z,
+                            requires_arch<avx512f>) noexcept {
+  return _mm512_fnmadd_ps(x, y, z);
+}
+template <class A>
+inline batch<float, A> fnms(batch<float, A> const& x, batch<float, A> const& y, batch<float, A> const& z,
+                            requires_arch<avx512f>) noexcept {
+  return _mm512_fnmsub_ps(x, y, z);
+}
+}  // namespace xsimd::kernel
+#endif
+#include <xsimd/xsimd.hpp>
 
 namespace lanes {
 
-using Arch = RASTER_SIMD_ARCH;
-using vfloat = xsimd::batch<float, Arch>;
-using vint = xsimd::batch<int32_t, Arch>;
-using vmask = vfloat::batch_bool_type;
-inline constexpr int kWidth = static_cast<int>(vfloat::size);
+/// The xsimd architecture of N float lanes.
+template <int N>
+struct ArchOf;
+#if defined(__AVX2__) && defined(__FMA__)
+template <>
+struct ArchOf<8> {
+  using type = xsimd::fma3<xsimd::avx2>;
+  static constexpr const char* name = "xsimd::fma3<xsimd::avx2>";
+};
+#endif
+#if defined(__AVX512F__) && defined(__AVX512BW__)
+template <>
+struct ArchOf<16> {
+  using type = xsimd::avx512bw;
+  static constexpr const char* name = "xsimd::avx512bw";
+};
+#endif
+template <int N>
+using Arch = typename ArchOf<N>::type;
+
+template <int N>
+struct FloatOfT {
+  using type = xsimd::batch<float, Arch<N>>;
+};
+template <>
+struct FloatOfT<1> {
+  using type = float;
+};
+/// N float lanes: float for N = 1, else an xsimd batch.
+template <int N>
+using Float = typename FloatOfT<N>::type;
+template <int N>
+using Int = xsimd::batch<int32_t, Arch<N>>;
+template <int N>
+using UInt = xsimd::batch<uint32_t, Arch<N>>;
 
 template <class F>
 struct MaskOf {
@@ -44,11 +122,54 @@ template <class T, class A>
 struct MaskOf<xsimd::batch<T, A>> {
   using type = typename xsimd::batch<T, A>::batch_bool_type;
 };
+/// The mask of F: bool for scalars, the batch's batch_bool for batches.
 template <class F>
 using Mask = typename MaskOf<F>::type;
 
 template <class F>
+struct IntOfT {
+  using type = int32_t;
+};
+template <class A>
+struct IntOfT<xsimd::batch<float, A>> {
+  using type = xsimd::batch<int32_t, A>;
+};
+/// The integer lane type of F: int32_t for scalars (float, double), int32 batches.
+template <class F>
+using IntOf = typename IntOfT<F>::type;
+
+template <class F>
 inline constexpr bool kIsScalar = std::is_floating_point_v<F>;
+/// The lanes of F: 1 for scalars.
+template <class F>
+inline constexpr int kWidthOf = [] {
+  if constexpr (std::is_arithmetic_v<F>)
+    return 1;
+  else
+    return int(F::size);
+}();
+
+/// The width the build renders with (RASTER_LANES) and its types.
+inline constexpr int kLanes = RASTER_LANES;
+static_assert(kLanes == 8 || kLanes == 16, "RASTER_LANES must be 8 or 16");
+using vfloat = Float<kLanes>;
+using vint = Int<kLanes>;
+using vuint = UInt<kLanes>;
+using vmask = Mask<vfloat>;
+using vimask = Mask<vint>;
+
+/// The bits of x as To (xsimd::bitwise_cast, whose AVX-512 int -> float overload is
+/// ambiguous in xsimd 8.1).
+template <class To, class From>
+inline To bitwise_cast(const From& x) {
+#if defined(__AVX512F__)
+  if constexpr (To::size == 16 && std::is_same_v<typename To::value_type, float> &&
+                std::is_integral_v<typename From::value_type>)
+    return _mm512_castsi512_ps(x);
+  else
+#endif
+    return xsimd::bitwise_cast<To>(x);
+}
 
 // ---- scalar overloads (float and double) -------------------------------------
 template <class T, std::enable_if_t<std::is_floating_point_v<T>, int> = 0>
@@ -93,6 +214,10 @@ inline T pow(T a, T b) {
 template <class T, std::enable_if_t<std::is_floating_point_v<T>, int> = 0>
 inline T pow_non_negative(T a, T b) {
   return std::pow(a, b);
+}
+template <class T, std::enable_if_t<std::is_floating_point_v<T>, int> = 0>
+inline T cbrt(T a) {
+  return std::cbrt(a);
 }
 template <class T, std::enable_if_t<std::is_floating_point_v<T>, int> = 0>
 inline T exp2(T a) {
@@ -163,6 +288,10 @@ inline xsimd::batch<T, A> pow_non_negative(const xsimd::batch<T, A>& a, const xs
   return xsimd::select(a == B(0), B(0), xsimd::exp(b * xsimd::log(a)));
 }
 template <class T, class A>
+inline xsimd::batch<T, A> cbrt(const xsimd::batch<T, A>& a) {
+  return xsimd::cbrt(a);
+}
+template <class T, class A>
 inline xsimd::batch<T, A> exp2(const xsimd::batch<T, A>& a) {
   return xsimd::exp2(a);
 }
@@ -183,10 +312,22 @@ template <class T, std::enable_if_t<std::is_floating_point_v<T>, int> = 0>
 inline T rsqrt_fast(T x) {
   return T(1) / std::sqrt(x);
 }
+/// The estimate is AVX's 12-bit _mm256_rsqrt_ps at every width (AVX-512 has only
+/// the 14-bit rsqrt14, other values): 16 lanes take it on each half.
 template <class A>
 inline xsimd::batch<float, A> rsqrt_fast(const xsimd::batch<float, A>& x) {
-  const xsimd::batch<float, A> y = xsimd::rsqrt(x);
-  return y * xsimd::fnma(xsimd::batch<float, A>(0.5f) * x, y * y, xsimd::batch<float, A>(1.5f));
+  using B = xsimd::batch<float, A>;
+  B y;
+#if defined(__AVX512F__)
+  if constexpr (B::size == 16) {
+    const __m512 v = x;
+    const __m256 lo = _mm256_rsqrt_ps(_mm512_castps512_ps256(v));
+    const __m256 hi = _mm256_rsqrt_ps(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1)));
+    y = _mm512_castpd_ps(_mm512_insertf64x4(_mm512_castps_pd(_mm512_castps256_ps512(lo)), _mm256_castps_pd(hi), 1));
+  } else
+#endif
+    y = xsimd::rsqrt(x);
+  return y * xsimd::fnma(B(0.5f) * x, y * y, B(1.5f));
 }
 
 namespace detail {
@@ -216,7 +357,7 @@ inline xsimd::batch<float, A> log2_fast(const xsimd::batch<float, A>& x) {
   using Ib = xsimd::batch<int32_t, A>;
   const Ib b = xsimd::bitwise_cast<Ib>(x);
   const Fb e = xsimd::to_float(((b >> 23) & Ib(0xFF)) - Ib(127));
-  const Fb m = xsimd::bitwise_cast<Fb>((b & Ib(0x7FFFFF)) | Ib(0x3F800000));
+  const Fb m = lanes::bitwise_cast<Fb>((b & Ib(0x7FFFFF)) | Ib(0x3F800000));
   const Fb t = m - Fb(1.f);
   using namespace detail;
   const Fb p = xsimd::fma(t, xsimd::fma(t, xsimd::fma(t, Fb(kLog2C4), Fb(kLog2C3)), Fb(kLog2C2)), Fb(kLog2C1));
@@ -250,26 +391,39 @@ template <int kXor, int kAnd>
 struct QuadLane {  // lane i ^ kXor (fine) or lane (i & ~3) | kAnd (coarse)
   static constexpr uint32_t get(uint32_t i, uint32_t) { return kXor >= 0 ? i ^ uint32_t(kXor) : (i & ~3u) | kAnd; }
 };
-template <int kXor, int kAnd>
-inline vfloat quad_lane(const vfloat& v) {
-  return xsimd::swizzle(v, xsimd::make_batch_constant<xsimd::batch<uint32_t, Arch>, QuadLane<kXor, kAnd>>());
+template <int kXor, int kAnd, class A>
+inline xsimd::batch<float, A> quad_lane(const xsimd::batch<float, A>& v) {
+  return xsimd::swizzle(v, xsimd::make_batch_constant<xsimd::batch<uint32_t, A>, QuadLane<kXor, kAnd>>());
 }
 /// +1 in the lanes whose bit `bit` of the quad index is 0, -1 where it is 1.
-template <int kBit>
-inline const vfloat& quad_sign() {
-  static const vfloat sign = [] {
-    alignas(64) float s[kWidth];
-    for (int i = 0; i < kWidth; ++i) s[i] = (i & kBit) ? -1.f : 1.f;
-    return vfloat::load_aligned(s);
+template <int kBit, class A>
+inline const xsimd::batch<float, A>& quad_sign() {
+  using B = xsimd::batch<float, A>;
+  static_assert(B::size % 4 == 0, "quad derivatives need whole 2x2 quads per packet");
+  static const B sign = [] {
+    alignas(64) float s[B::size];
+    for (int i = 0; i < int(B::size); ++i) s[i] = (i & kBit) ? -1.f : 1.f;
+    return B::load_aligned(s);
   }();
   return sign;
 }
 }  // namespace detail
-static_assert(kWidth % 4 == 0, "quad derivatives need whole 2x2 quads per packet");
-inline vfloat quad_dfdx_fine(const vfloat& v) { return (detail::quad_lane<1, 0>(v) - v) * detail::quad_sign<1>(); }
-inline vfloat quad_dfdy_fine(const vfloat& v) { return (detail::quad_lane<2, 0>(v) - v) * detail::quad_sign<2>(); }
-inline vfloat quad_dfdx_coarse(const vfloat& v) { return detail::quad_lane<-1, 1>(v) - detail::quad_lane<-1, 0>(v); }
-inline vfloat quad_dfdy_coarse(const vfloat& v) { return detail::quad_lane<-1, 2>(v) - detail::quad_lane<-1, 0>(v); }
+template <class A>
+inline xsimd::batch<float, A> quad_dfdx_fine(const xsimd::batch<float, A>& v) {
+  return (detail::quad_lane<1, 0>(v) - v) * detail::quad_sign<1, A>();
+}
+template <class A>
+inline xsimd::batch<float, A> quad_dfdy_fine(const xsimd::batch<float, A>& v) {
+  return (detail::quad_lane<2, 0>(v) - v) * detail::quad_sign<2, A>();
+}
+template <class A>
+inline xsimd::batch<float, A> quad_dfdx_coarse(const xsimd::batch<float, A>& v) {
+  return detail::quad_lane<-1, 1>(v) - detail::quad_lane<-1, 0>(v);
+}
+template <class A>
+inline xsimd::batch<float, A> quad_dfdy_coarse(const xsimd::batch<float, A>& v) {
+  return detail::quad_lane<-1, 2>(v) - detail::quad_lane<-1, 0>(v);
+}
 
 // ---- small vectors over a lane type -------------------------------------------
 template <class F>
@@ -343,7 +497,7 @@ struct Grad2 {
 };
 /// The value of f (a function of the N varyings, returning Vec2<F>) at v and its
 /// derivatives as a GPU takes them for a dependent texture lookup: lanes (F =
-/// vfloat) evaluate f once and take the coarse quad differences (GLSL's
+/// Float<N>) evaluate f once and take the coarse quad differences (GLSL's
 /// dFdxCoarse/dFdyCoarse, as llvmpipe does); scalars (F = float, double: the
 /// reference and unit tests) have no quad, so f is also evaluated at the
 /// neighbouring sample positions, the varyings moved on by their derivatives
