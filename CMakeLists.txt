@@ -138,8 +138,17 @@ add_subdirectory(shading)
 add_subdirectory(scenes)
 shaderlab_install_package()
 # The 16-lane copy (raster-render-16), tested against the build's own width: the same
-# bytes (tests/CMakeLists.txt, lanes_same_bytes).
-if(RASTER_LANES16 AND RASTER_LANES STREQUAL "8")
+# bytes (tests/CMakeLists.txt, lanes_same_bytes). It compiles raster, textures, shading
+# and scenes a second time, so only for the plain test build (not the sanitizer ones).
+set(_lanes16_default OFF)
+if(RASTER_LANES16 AND RASTER_LANES STREQUAL "8" AND RASTER_BUILD_TESTS AND NOT RASTER_SANITIZE)
+  set(_lanes16_default ON)
+endif()
+option(RASTER_BUILD_LANES16 "Build raster-render-16 (16 lanes) and test it against the 8-lane build" ${_lanes16_default})
+if(RASTER_BUILD_LANES16 AND NOT RASTER_LANES16)
+  message(FATAL_ERROR "RASTER_BUILD_LANES16 needs AVX-512 code (RASTER_NATIVE and RASTER_AVX512 on an AVX-512 host)")
+endif()
+if(RASTER_BUILD_LANES16)
   shaderlab_lanes_copy(16 TARGETS raster textures shading scenes EXECUTABLES raster-render)
 endif()
 

@@ -127,21 +127,27 @@ endfunction()
 # named <target>_l<lanes> (libraries) and <exe>-<lanes> (programs), built with the
 # default targets but neither installed nor exported: the same sources, include
 # directories, definitions and links as the originals, every link to one of the
-# copied targets (and to lanes, raster_simd) going to its copy. Libraries not in
-# TARGETS are linked as they are, so they must not depend on the width (metrics:
-# its lanes are a fixed 8). The lanes_same_bytes test renders with both widths.
+# copied libraries (of this or an earlier call; lanes and raster_simd too) going to
+# its copy. Other libraries are linked as they are, so they must not depend on the
+# width (metrics: its lanes are a fixed 8). The lanes_same_bytes test renders with
+# both widths.
 function(shaderlab_lanes_copy lanes)
   cmake_parse_arguments(ARG "" "" "TARGETS;EXECUTABLES" ${ARGN})
   set(sfx _l${lanes})
-  add_library(raster_simd${sfx} INTERFACE)
-  target_compile_options(raster_simd${sfx} INTERFACE ${RASTER_ISA_FLAGS})
-  target_compile_definitions(raster_simd${sfx} INTERFACE "RASTER_LANES=${lanes}")
-  target_link_libraries(raster_simd${sfx} INTERFACE raster_xsimd_headers)
-  add_library(lanes${sfx} INTERFACE)
-  target_include_directories(lanes${sfx} INTERFACE ${PROJECT_SOURCE_DIR}/lanes/include)
-  target_compile_features(lanes${sfx} INTERFACE cxx_std_20)
-  target_link_libraries(lanes${sfx} INTERFACE raster_simd${sfx})
-  set(copied raster_simd lanes ${ARG_TARGETS})
+  if(NOT TARGET raster_simd${sfx})
+    add_library(raster_simd${sfx} INTERFACE)
+    target_compile_options(raster_simd${sfx} INTERFACE ${RASTER_ISA_FLAGS})
+    target_compile_definitions(raster_simd${sfx} INTERFACE "RASTER_LANES=${lanes}")
+    # GCC 12's AVX-512 intrinsics warn of their own `__Y = __Y` (GCC bug 105593)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(raster_simd${sfx} INTERFACE -Wno-uninitialized -Wno-maybe-uninitialized)
+    endif()
+    target_link_libraries(raster_simd${sfx} INTERFACE raster_xsimd_headers)
+    add_library(lanes${sfx} INTERFACE)
+    target_include_directories(lanes${sfx} INTERFACE ${PROJECT_SOURCE_DIR}/lanes/include)
+    target_compile_features(lanes${sfx} INTERFACE cxx_std_20)
+    target_link_libraries(lanes${sfx} INTERFACE raster_simd${sfx})
+  endif()
   foreach(t IN LISTS ARG_TARGETS ARG_EXECUTABLES)
     get_target_property(srcs ${t} SOURCES)
     get_target_property(dir ${t} SOURCE_DIR)
@@ -180,7 +186,7 @@ function(shaderlab_lanes_copy lanes)
       set(libs "")
     endif()
     foreach(l IN LISTS libs)
-      if(l IN_LIST copied)
+      if(TARGET ${l}${sfx})  # a copied library (of this or an earlier call)
         target_link_libraries(${copy} PUBLIC ${l}${sfx})
       else()
         target_link_libraries(${copy} PUBLIC ${l})

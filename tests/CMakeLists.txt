@@ -14,6 +14,12 @@ endforeach()
 if(TARGET test_textures)
   target_link_libraries(test_textures PRIVATE OpenImageIO::OpenImageIO)
 endif()
+# shading_ and textures_lanes_test.cpp instantiate 16 lanes: GCC 12's AVX-512
+# intrinsics warn of their own `__Y = __Y` there (GCC bug 105593)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(shading_lanes_test.cpp textures_lanes_test.cpp
+                              PROPERTIES COMPILE_OPTIONS "-Wno-uninitialized;-Wno-maybe-uninitialized")
+endif()
 if(TARGET test_scenes)
   target_link_libraries(test_scenes PRIVATE OpenImageIO::OpenImageIO)
   target_link_libraries(test_scenes PRIVATE metrics nlohmann_json::nlohmann_json)
@@ -32,6 +38,11 @@ set_tests_properties(farm_test PROPERTIES LABELS scenes SKIP_RETURN_CODE 77 TIME
 # as this build's 8-lane one: a short case list of every scene (tests/same_bytes.sh,
 # SAME_BYTES_QUICK) at 160x90, on 1 and 2 threads.
 if(TARGET raster-render-16)
+  # raster's unit tests at 16 lanes too (the packet layout, RefineTile, coverage,
+  # deferred shading, lines), as one test
+  shaderlab_lanes_copy(16 EXECUTABLES test_raster)
+  add_test(NAME raster_tests_16_lanes COMMAND test_raster-16)
+  set_tests_properties(raster_tests_16_lanes PROPERTIES LABELS raster)
   add_test(NAME lanes_same_bytes
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/same_bytes.sh pair $<TARGET_FILE:raster-render> $<TARGET_FILE:raster-render-16>)
   set_tests_properties(lanes_same_bytes PROPERTIES LABELS scenes TIMEOUT 300

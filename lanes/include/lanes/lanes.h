@@ -18,7 +18,11 @@
 // generic one is x * y + z, two roundings unless the compiler contracts it), so the
 // fused ones are declared below before xsimd's API is read (its math functions,
 // exp, log, pow, call them too); its AVX-512 rsqrt and int -> float bitwise_cast do
-// not compile and are not used (rsqrt_fast, bitwise_cast here).
+// not compile and are not used (rsqrt_fast, bitwise_cast here). The compiler's own
+// FMA contraction (GCC's default) is the one thing left to the code: in a * b + c * d
+// it may fuse either product, and which one can differ between the instances of one
+// function at two widths; write lanes::fma there (shading/bump.h's half vector;
+// tests/shading_lanes_test.cpp compares every program at 16 lanes with 8).
 //
 // Packet layout (set by raster/, relied on by the quad derivatives): a packet of N
 // lanes is N / 4 2x2 quads; lane 4*q + (2*dy + dx) is pixel (dx, dy) of quad q
@@ -140,14 +144,6 @@ using IntOf = typename IntOfT<F>::type;
 
 template <class F>
 inline constexpr bool kIsScalar = std::is_floating_point_v<F>;
-/// The lanes of F: 1 for scalars.
-template <class F>
-inline constexpr int kWidthOf = [] {
-  if constexpr (std::is_arithmetic_v<F>)
-    return 1;
-  else
-    return int(F::size);
-}();
 
 /// The width the build renders with (RASTER_LANES) and its types.
 inline constexpr int kLanes = RASTER_LANES;

@@ -5,9 +5,9 @@
 // negative at the block's most positive corner) or accepted (all edges are
 // non-negative at their most negative corners) from its corners; the 4x4 blocks
 // inside are classified the same way, and only partially covered 4x4 blocks test
-// each pixel, lanes::kLanes lanes at a time, on the fixed-point edge functions (exact:
-// fixed_point.h bounds them). Each packet with a covered pixel goes to forward
-// shading or to the visibility pass of deferred shading.
+// each pixel a packet at a time (lanes::kLanes lanes, 4 x kPacketH pixels), on the
+// fixed-point edge functions (exact: fixed_point.h bounds them). Each packet with a
+// covered pixel goes to forward shading or to the visibility pass of deferred shading.
 #pragma once
 
 #include <algorithm>

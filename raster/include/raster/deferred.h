@@ -154,7 +154,7 @@ void shade_deferred(const P& prog, const TileContext& tc, const float* attrs, in
     }
   } else if constexpr (kRefine) {
     // Adaptive: only the refined packets, about half of whose lanes are drawn. This
-    // draw's pixels there are packed eight at a time into full packets, each lane
+    // draw's pixels there are packed kLanes at a time into full packets, each lane
     // with its own pixel, and shaded with shade_lanes' arithmetic per lane (the
     // same bits), then scattered back.
     alignas(64) int32_t off[lanes::kLanes], pix[lanes::kLanes];

@@ -6,11 +6,14 @@
 //   screen ── 64x64 tiles (binning unit, one task each) ──┐
 //   tile   ── 16x16 blocks (trivial reject / accept) ─────┤  tested with the edge
 //   block  ── 4x4 blocks  (trivial reject / accept) ──────┤  functions at the
-//   4x4    ── two 4x2 packets of 8 lanes = 2x2 quads ─────┘  rectangle corners
+//   4x4    ── 4 / kPacketH packets of 2x2 quads ──────────┘  rectangle corners
+//             (8 lanes: two 4x2 packets; 16 lanes: one 4x4, framebuffer.h)
 //
-//   packet lanes:   x:  0 1 2 3
-//                  y=0  0 1 4 5      lane = 4*quad + 2*dy + dx
-//                  y=1  2 3 6 7
+//   packet lanes:   x:  0  1  2  3
+//                  y=0  0  1  4  5      lane = 4*quad + 2*dy + dx
+//                  y=1  2  3  6  7
+//                  y=2  8  9 12 13      (16 lanes only)
+//                  y=3 10 11 14 15
 //
 // Fill rule: top-left. A pixel centre exactly on an edge belongs to the triangle
 // when the edge is a left edge (interior to its right) or a top edge (horizontal,

@@ -14,14 +14,16 @@
 //
 // vertex() writes the clip-space position (x, y, z, w, OpenGL conventions) and the
 // N varyings. fragment() is written once over the lane type F: the pipeline calls it
-// with F = an xsimd batch (a packet of fragments, see below) and tests call it with
+// with F = lanes::vfloat (a packet of fragments, see below) and tests call it with
 // F = float. v[i] is varying i at the pixel centres; dvdx[i], dvdy[i] (i < K) are its
 // exact derivatives per pixel in x (rightwards) and y (downwards, image rows),
 // computed from the interpolation's plane equations, not by differences (so the
 // scalar instance has them too). The returned Colour has members r, g, b, a of type F.
 //
-// Packet layout: an 8-lane packet covers 4x2 pixels as two 2x2 quads side by side;
-// lane 4*q + 2*dy + dx is pixel (2*q + dx, dy) of the packet. Lanes of pixels outside
+// Packet layout (raster/framebuffer.h, from the width lanes::kLanes): a packet is
+// kLanes / 4 2x2 quads, quad q at (2*(q & 1), 2*(q >> 1)), and lane 4*q + 2*dy + dx
+// is pixel (dx, dy) of quad q: 8 lanes cover 4x2 pixels (two quads side by side),
+// 16 lanes 4x4 (two rows of two). F is lanes::vfloat, or float for tests. Lanes of pixels outside
 // the primitive are shaded too ("helper" lanes, as on GPUs) and then discarded, so
 // fragment() must not fault on any input (it may return garbage there).
 //

@@ -4,8 +4,9 @@
 // (framebuffer.h: TileBuffers, tile_index): a TileContext says where the tile is,
 // how its pixels are sampled (the sample offset and derivative scale of
 // supersampling, the pixels adaptive supersampling refines) and where deferred
-// shading keeps its state. Packets are lanes::kLanes pixels of 2x2 quads (kLaneX/kLaneY);
-// the lane offsets below are that layout as lane vectors.
+// shading keeps its state. Packets are lanes::kLanes pixels of 2x2 quads, 4x2 or
+// 4x4 (framebuffer.h: kPacketH, kLaneX/kLaneY); the lane offsets below are that
+// layout as lane vectors.
 #pragma once
 
 #include <algorithm>

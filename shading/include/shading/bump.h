@@ -101,8 +101,13 @@ inline lanes::Rgba<F> lit_fragment(const BumpUniforms& u, F s, F t, const F* dvd
   const bool fast = u.fast_rsqrt;
   // zero vectors (a zero frame or texel, the light or eye on the point, L = -E) give 0, not NaN
   const Vec3<F> n = normalize_or_zero(Vec3<F>(nm.r * two - one, nm.g * two - one, nm.b * two - one), fast);
-  const Vec3<F> l = normalize_or_zero(lv, fast), e = normalize_or_zero(ev, fast);
-  const Vec3<F> h = normalize_or_zero(l + e, fast);
+  const Vec3<F> l = normalize_or_zero(lv, fast);
+  // h = normalize(l + e) with e = ev / |ev| fused into the sum, explicitly: left to the
+  // compiler's contraction, which product it fuses depended on the instance (the
+  // 16-lane one fused the other, an ulp apart; tests/shading_lanes_test.cpp)
+  const F se = inv_length_or_zero(ev, fast);
+  const Vec3<F> h =
+      normalize_or_zero(Vec3<F>(lanes::fma(ev.x, se, l.x), lanes::fma(ev.y, se, l.y), lanes::fma(ev.z, se, l.z)), fast);
   const F lambert = lanes::max(zero, lanes::dot(n, l));
   const F phong = lanes::max(zero, lanes::dot(n, h));
   const F spec = specular_power(phong, u.shininess, u.specular_pow);
