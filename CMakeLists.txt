@@ -86,6 +86,11 @@ include(cmake/ShaderlabTargets.cmake)
 # (warnings, sanitizers); linked PRIVATE by every target of ours, never exported.
 add_library(raster_build_flags INTERFACE)
 target_compile_options(raster_build_flags INTERFACE -Wall -Wextra -Wno-unused-parameter)
+if(RASTER_LANES STREQUAL "16" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12's AVX-512 intrinsics warn of their own `__Y = __Y` (GCC bug 105593); the
+  # 8-lane build keeps these warnings for our code
+  target_compile_options(raster_build_flags INTERFACE -Wno-uninitialized -Wno-maybe-uninitialized)
+endif()
 if(RASTER_SANITIZE)
   # the invariant checks (raster/check.h) too: these builds keep NDEBUG for speed
   target_compile_definitions(raster_build_flags INTERFACE RASTER_DEBUG_CHECKS=1)

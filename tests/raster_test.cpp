@@ -676,10 +676,12 @@ TEST(Raster, ColourConversionRoundsHalfUpAndClamps) {
   EXPECT_EQ(raster::to_unorm8(-3.f), 0);
   EXPECT_EQ(raster::to_unorm8(7.f), 255);
   EXPECT_EQ(raster::to_unorm8(std::nanf("")), 0);
-  alignas(32) float in[8] = {0.3f, 0.f, 1.f, -3.f, 7.f, std::nanf(""), 0.5f, 0.2f};
-  alignas(32) int32_t out[8];
+  const float values[8] = {0.3f, 0.f, 1.f, -3.f, 7.f, std::nanf(""), 0.5f, 0.2f};
+  alignas(64) float in[lanes::kLanes];
+  for (int i = 0; i < lanes::kLanes; ++i) in[i] = values[i % 8];
+  alignas(64) int32_t out[lanes::kLanes];
   raster::to_unorm8(lanes::vfloat::load_aligned(in)).store_aligned(out);
-  for (int i = 0; i < 8; ++i) EXPECT_EQ(out[i], raster::to_unorm8(in[i])) << i;
+  for (int i = 0; i < lanes::kLanes; ++i) EXPECT_EQ(out[i], raster::to_unorm8(in[i])) << i;
 }
 
 }  // namespace

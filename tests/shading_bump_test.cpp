@@ -232,9 +232,9 @@ TEST(Bump, ParallaxLodRisesWhereTheHeightSteps) {
   // (h = 0), its right one across the step (h = 1); quad 1 at u = 0.2, flat.
   // E = (20, 0, 20): uv' = uv + (h * 0.04 - 0.02) * 0.707 (u jumps by 0.024 in quad 0).
   const float du = 1.f / n, u0[2] = {0.49f, 0.2f}, t0 = 10.5f / n;
-  alignas(32) float lv[8][8];
-  for (int l = 0; l < 8; ++l) {
-    const float v[8] = {u0[l / 4] + float(l % 2) * du, t0 + float(l / 2 % 2) * du, 5.f, 5.f, 20.f, 20.f, 0.f, 20.f};
+  alignas(64) float lv[8][lanes::kLanes];  // (16 lanes: quads 2 and 3 repeat 0 and 1)
+  for (int l = 0; l < lanes::kLanes; ++l) {
+    const float v[8] = {u0[l / 4 % 2] + float(l % 2) * du, t0 + float(l / 2 % 2) * du, 5.f, 5.f, 20.f, 20.f, 0.f, 20.f};
     for (int k = 0; k < 8; ++k) lv[k][l] = v[k];
   }
   vfloat v[8], dx[8], dy[8];
@@ -298,8 +298,8 @@ void expect_scalar_simd_agree(const P& p, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> uv(-0.5f, 1.5f), vec(-30.f, 30.f), d(-0.01f, 0.01f), dvec(-0.05f, 0.05f);
   for (int it = 0; it < 300; ++it) {
-    alignas(32) float v[P::kVaryings][8], dx[K][8], dy[K][8];
-    for (int i = 0; i < 8; ++i) {
+    alignas(64) float v[P::kVaryings][lanes::kLanes], dx[K][lanes::kLanes], dy[K][lanes::kLanes];
+    for (int i = 0; i < lanes::kLanes; ++i) {
       v[0][i] = uv(rng), v[1][i] = uv(rng);
       for (int k = 2; k < P::kVaryings; ++k) v[k][i] = vec(rng);
       if (P::kVaryings > 4) v[4][i] = std::fabs(v[4][i]) + 1.f, v[7][i] = std::fabs(v[7][i]) + 1.f;
@@ -315,9 +315,9 @@ void expect_scalar_simd_agree(const P& p, unsigned seed) {
     for (int k = 0; k < P::kVaryings; ++k) vv[k] = vfloat::load_aligned(v[k]);
     for (int k = 0; k < K; ++k) vdx[k] = vfloat::load_aligned(dx[k]), vdy[k] = vfloat::load_aligned(dy[k]);
     const Rgba<vfloat> cv = p.template fragment<vfloat>(vv, vdx, vdy);
-    alignas(32) float r[8], g[8], b[8], a[8];
+    alignas(64) float r[lanes::kLanes], g[lanes::kLanes], b[lanes::kLanes], a[lanes::kLanes];
     cv.r.store_aligned(r), cv.g.store_aligned(g), cv.b.store_aligned(b), cv.a.store_aligned(a);
-    for (int i = 0; i < 8; i += kQuads ? 4 : 1) {
+    for (int i = 0; i < lanes::kLanes; i += kQuads ? 4 : 1) {
       float sv[P::kVaryings], sdx[K], sdy[K];
       for (int k = 0; k < P::kVaryings; ++k) sv[k] = v[k][i];
       for (int k = 0; k < K; ++k) sdx[k] = dx[k][i], sdy[k] = dy[k][i];

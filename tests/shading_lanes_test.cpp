@@ -58,7 +58,8 @@ void expect_16_lanes_are_8_lanes(const P& p, float lo, float hi, float dlo, floa
     }
     for (int i = 0; i < K; ++i) {
       dx16[i] = F16::load_aligned(dx[i]), dy16[i] = F16::load_aligned(dy[i]);
-      for (int h = 0; h < 2; ++h) dx8[h][i] = F8::load_aligned(dx[i] + 8 * h), dy8[h][i] = F8::load_aligned(dy[i] + 8 * h);
+      for (int h = 0; h < 2; ++h)
+        dx8[h][i] = F8::load_aligned(dx[i] + 8 * h), dy8[h][i] = F8::load_aligned(dy[i] + 8 * h);
     }
     const lanes::Rgba<F16> c16 = shade(p, v16, dx16, dy16);
     alignas(64) float a16[4][16], a8[4][16];
@@ -126,7 +127,8 @@ TEST(LaneWidths, BumpProgramsAt16LanesAreTheirEightLaneInstancesBitForBit) {
 
 TEST(LaneWidths, EnvProgramsAt16LanesAreTheirEightLaneInstancesBitForBit) {
   const textures::CubeMap sky = textures::make_desert_sky_cube(64);
-  for (const textures::Filter f : {textures::Filter::kTrilinear, textures::Filter::kBilinear, textures::Filter::kNearest})
+  for (const textures::Filter f :
+       {textures::Filter::kTrilinear, textures::Filter::kBilinear, textures::Filter::kNearest})
     for (const bool fast_log2 : {false, true}) {
       shading::EnvProgram env;
       env.env_map = &sky;

@@ -134,13 +134,14 @@ TEST(CubeMap, RandomDirectionsMatchReferenceScalarAndSimd) {
   std::mt19937 rng(11);
   std::normal_distribution<float> g;
   for (int it = 0; it < 2000; ++it) {
-    alignas(32) float x[8], y[8], z[8], face[8], s[8], t[8];
-    for (int i = 0; i < 8; ++i) x[i] = g(rng), y[i] = g(rng), z[i] = g(rng);
+    alignas(64) float x[lanes::kLanes], y[lanes::kLanes], z[lanes::kLanes], face[lanes::kLanes], s[lanes::kLanes],
+        t[lanes::kLanes];
+    for (int i = 0; i < lanes::kLanes; ++i) x[i] = g(rng), y[i] = g(rng), z[i] = g(rng);
     if (it % 10 == 0) y[0] = x[0], z[1] = -x[1];  // exact ties
     const CubeCoord<vfloat> cv =
         cube_face_coord(Vec3<vfloat>(vfloat::load_aligned(x), vfloat::load_aligned(y), vfloat::load_aligned(z)));
     cv.face.store_aligned(face), cv.s.store_aligned(s), cv.t.store_aligned(t);
-    for (int i = 0; i < 8; ++i) {
+    for (int i = 0; i < lanes::kLanes; ++i) {
       const RefCoord r = ref_face(x[i], y[i], z[i]);
       const CubeCoord<float> c = cube_face_coord(Vec3<float>(x[i], y[i], z[i]));
       ASSERT_EQ(int(c.face), r.face);
@@ -297,15 +298,15 @@ TEST(CubeMap, ScalarAndSimdSamplesAgree) {
     Sampler smp;
     smp.filter = fl;
     for (int it = 0; it < 200; ++it) {
-      alignas(32) float v[9][8], out[8];
+      alignas(64) float v[9][lanes::kLanes], out[lanes::kLanes];
       for (auto& row : v)
         for (float& x : row) x = g(rng);
-      for (int i = 0; i < 8; ++i)
+      for (int i = 0; i < lanes::kLanes; ++i)
         for (int k = 3; k < 9; ++k) v[k][i] *= 0.05f;
       const auto L = [&](int k) { return vfloat::load_aligned(v[k]); };
       const Rgba<vfloat> cv = sample_cube<vfloat>(c, smp, {L(0), L(1), L(2)}, {L(3), L(4), L(5)}, {L(6), L(7), L(8)});
       cv.b.store_aligned(out);
-      for (int i = 0; i < 8; ++i) {
+      for (int i = 0; i < lanes::kLanes; ++i) {
         const Rgba<float> cs = sample_cube<float>(c, smp, {v[0][i], v[1][i], v[2][i]}, {v[3][i], v[4][i], v[5][i]},
                                                   {v[6][i], v[7][i], v[8][i]});
         EXPECT_NEAR(cs.b, out[i], 2e-5f);

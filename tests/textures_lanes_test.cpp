@@ -85,5 +85,7 @@ TEST(LaneVocabulary, GathersAt16LanesAreTheirEightLaneInstancesBitForBit) {
 }
 
 #else
-TEST(LaneVocabulary, SkippedWithoutAvx512) { GTEST_SKIP() << "the compiler does not target AVX-512: no 16-lane instance"; }
+TEST(LaneVocabulary, SkippedWithoutAvx512) {
+  GTEST_SKIP() << "the compiler does not target AVX-512: no 16-lane instance";
+}
 #endif

@@ -180,8 +180,10 @@ TEST(Sampler, HugeAndNaNCoordinatesStayInBounds) {
         const Rgba<float> c = sample<float>(t, s, u, u, u, u, u, u);
         EXPECT_TRUE(c.r >= 0.f && c.r <= 1.f) << int(f) << " " << int(w) << " " << u;
         EXPECT_TRUE(c.a >= 0.f && c.a <= 1.f);
-        alignas(32) float lanes8[8] = {u, 0.5f, u, -u, 1e7f, nan, 0.f, 1.f};
-        const vfloat v = vfloat::load_aligned(lanes8);
+        const float values[8] = {u, 0.5f, u, -u, 1e7f, nan, 0.f, 1.f};
+        alignas(64) float in[lanes::kLanes];
+        for (int i = 0; i < lanes::kLanes; ++i) in[i] = values[i % 8];
+        const vfloat v = vfloat::load_aligned(in);
         const Rgba<vfloat> cv = sample<vfloat>(t, s, v, v, v, v, v, v);
         EXPECT_TRUE(xsimd::all(cv.r >= vfloat(0.f) && cv.r <= vfloat(1.f)));
       }
@@ -281,8 +283,8 @@ TEST(Sampler, ScalarAndSimdAgreeOnRandomInputs) {
       for (Wrap w : {Wrap::kRepeat, Wrap::kClampToEdge, Wrap::kMirroredRepeat}) {
         Sampler s = make_sampler(f, w);
         for (int it = 0; it < 50; ++it) {
-          alignas(32) float u[8], v[8], d[4][8], r[8], a[8];
-          for (int i = 0; i < 8; ++i) {
+          alignas(64) float u[lanes::kLanes], v[lanes::kLanes], d[4][lanes::kLanes], r[lanes::kLanes], a[lanes::kLanes];
+          for (int i = 0; i < lanes::kLanes; ++i) {
             u[i] = coord(rng), v[i] = coord(rng);
             for (int k = 0; k < 4; ++k) d[k][i] = deriv(rng) * deriv(rng);
           }
@@ -290,7 +292,7 @@ TEST(Sampler, ScalarAndSimdAgreeOnRandomInputs) {
           const Rgba<vfloat> cv = sample<vfloat>(*t, s, L(u), L(v), L(d[0]), L(d[1]), L(d[2]), L(d[3]));
           cv.r.store_aligned(r);
           cv.a.store_aligned(a);
-          for (int i = 0; i < 8; ++i) {
+          for (int i = 0; i < lanes::kLanes; ++i) {
             const Rgba<float> c = sample<float>(*t, s, u[i], v[i], d[0][i], d[1][i], d[2][i], d[3][i]);
             EXPECT_NEAR(c.r, r[i], 2e-5f) << int(f) << int(w) << " u=" << u[i] << " v=" << v[i];
             EXPECT_NEAR(c.a, a[i], 2e-5f);
