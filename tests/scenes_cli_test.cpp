@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "cli_helpers.h"
+#include "lanes/lanes.h"
 #include "scenes/output.h"
 #include "scenes/registry.h"
 
@@ -213,7 +214,7 @@ TEST(CliStats, JsonCarriesTheConfiguration) {
   EXPECT_EQ(names, expected);
   for (const char* key : {"version", "commit", "simd_arch", "isa"})
     EXPECT_TRUE(j.at(key).is_string() && !j.at(key).get<std::string>().empty()) << key;
-  EXPECT_EQ(j.at("lanes"), 8);
+  EXPECT_EQ(j.at("lanes"), lanes::kLanes);
   for (const char* key : {"ms_median", "ms_min", "ms_max"}) {
     ASSERT_TRUE(j.at(key).is_number()) << key;
     EXPECT_GE(j.at(key).get<double>(), 0.0) << key;
@@ -231,7 +232,7 @@ TEST(CliInfo, VersionAndListScenes) {
   CliResult r = run("--version --width 10 --out x.png", d);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out.rfind("raster-render " RASTER_TEST_VERSION " (commit ", 0), 0u) << r.out;
-  EXPECT_NE(r.out.find("8 lanes"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(std::to_string(lanes::kLanes) + " lanes"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("xsimd::"), std::string::npos) << r.out;
   EXPECT_TRUE(r.err.empty()) << r.err;
   r = run("--list-scenes", d);
