@@ -180,8 +180,10 @@ TEST(Sampler, HugeAndNaNCoordinatesStayInBounds) {
         const Rgba<float> c = sample<float>(t, s, u, u, u, u, u, u);
         EXPECT_TRUE(c.r >= 0.f && c.r <= 1.f) << int(f) << " " << int(w) << " " << u;
         EXPECT_TRUE(c.a >= 0.f && c.a <= 1.f);
-        alignas(32) float lanes8[8] = {u, 0.5f, u, -u, 1e7f, nan, 0.f, 1.f};
-        const vfloat v = vfloat::load_aligned(lanes8);
+        const float values[8] = {u, 0.5f, u, -u, 1e7f, nan, 0.f, 1.f};
+        alignas(64) float in[lanes::kLanes];
+        for (int i = 0; i < lanes::kLanes; ++i) in[i] = values[i % 8];
+        const vfloat v = vfloat::load_aligned(in);
         const Rgba<vfloat> cv = sample<vfloat>(t, s, v, v, v, v, v, v);
         EXPECT_TRUE(xsimd::all(cv.r >= vfloat(0.f) && cv.r <= vfloat(1.f)));
       }
@@ -281,8 +283,8 @@ TEST(Sampler, ScalarAndSimdAgreeOnRandomInputs) {
       for (Wrap w : {Wrap::kRepeat, Wrap::kClampToEdge, Wrap::kMirroredRepeat}) {
         Sampler s = make_sampler(f, w);
         for (int it = 0; it < 50; ++it) {
-          alignas(32) float u[8], v[8], d[4][8], r[8], a[8];
-          for (int i = 0; i < 8; ++i) {
+          alignas(64) float u[lanes::kLanes], v[lanes::kLanes], d[4][lanes::kLanes], r[lanes::kLanes], a[lanes::kLanes];
+          for (int i = 0; i < lanes::kLanes; ++i) {
             u[i] = coord(rng), v[i] = coord(rng);
             for (int k = 0; k < 4; ++k) d[k][i] = deriv(rng) * deriv(rng);
           }
@@ -290,7 +292,7 @@ TEST(Sampler, ScalarAndSimdAgreeOnRandomInputs) {
           const Rgba<vfloat> cv = sample<vfloat>(*t, s, L(u), L(v), L(d[0]), L(d[1]), L(d[2]), L(d[3]));
           cv.r.store_aligned(r);
           cv.a.store_aligned(a);
-          for (int i = 0; i < 8; ++i) {
+          for (int i = 0; i < lanes::kLanes; ++i) {
             const Rgba<float> c = sample<float>(*t, s, u[i], v[i], d[0][i], d[1][i], d[2][i], d[3][i]);
             EXPECT_NEAR(c.r, r[i], 2e-5f) << int(f) << int(w) << " u=" << u[i] << " v=" << v[i];
             EXPECT_NEAR(c.a, a[i], 2e-5f);
@@ -307,11 +309,11 @@ TEST(FastApproximations, RsqrtRelativeError) {
   double worst = 0.0;
   std::mt19937 rng(21);
   std::uniform_real_distribution<float> m(1.f, 2.f);
-  for (int i = 0; i < 200000; i += lanes::kWidth) {
-    alignas(64) float x[lanes::kWidth], y[lanes::kWidth];
-    for (int l = 0; l < lanes::kWidth; ++l) x[l] = std::ldexp(m(rng), (i / lanes::kWidth) % 61 - 30);
+  for (int i = 0; i < 200000; i += lanes::kLanes) {
+    alignas(64) float x[lanes::kLanes], y[lanes::kLanes];
+    for (int l = 0; l < lanes::kLanes; ++l) x[l] = std::ldexp(m(rng), (i / lanes::kLanes) % 61 - 30);
     lanes::rsqrt_fast(vfloat::load_aligned(x)).store_aligned(y);
-    for (int l = 0; l < lanes::kWidth; ++l) {
+    for (int l = 0; l < lanes::kLanes; ++l) {
       const double ref = 1.0 / std::sqrt(double(x[l]));
       worst = std::max(worst, std::abs(y[l] - ref) / ref);
     }
@@ -331,11 +333,11 @@ TEST(FastApproximations, RsqrtRelativeError) {
 TEST(FastApproximations, Log2AbsoluteError) {
   double worst = 0.0;
   float worst_scalar_simd = 0.f;
-  for (int i = 0; i < 400000; i += lanes::kWidth) {
-    alignas(64) float x[lanes::kWidth], y[lanes::kWidth];
-    for (int l = 0; l < lanes::kWidth; ++l) x[l] = std::pow(10.f, -30.f + 60.f * float(i + l) / 400000.f);
+  for (int i = 0; i < 400000; i += lanes::kLanes) {
+    alignas(64) float x[lanes::kLanes], y[lanes::kLanes];
+    for (int l = 0; l < lanes::kLanes; ++l) x[l] = std::pow(10.f, -30.f + 60.f * float(i + l) / 400000.f);
     lanes::log2_fast(vfloat::load_aligned(x)).store_aligned(y);
-    for (int l = 0; l < lanes::kWidth; ++l) {
+    for (int l = 0; l < lanes::kLanes; ++l) {
       if (!std::isnormal(x[l])) continue;
       worst = std::max(worst, std::abs(double(y[l]) - std::log2(double(x[l]))));
       worst_scalar_simd = std::max(worst_scalar_simd, std::abs(lanes::log2_fast(x[l]) - y[l]));

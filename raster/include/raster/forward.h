@@ -20,12 +20,12 @@ namespace detail {
 template <class P, int N, bool kTest, bool kWrite, bool kFloat, bool kRef, bool kExact>
 [[gnu::always_inline]] inline void shade_packet(const P& prog, const TriSetup<N>& t,
                                                 const LaneAttrs<N, P::kDerivatives>& attrs, const TileEdges& te,
-                                                const TileContext& tc, int px, int py, vmask cover) {
-  vfloat z, old_z;
+                                                const TileContext& tc, int px, int py, lanes::vmask cover) {
+  lanes::vfloat z, old_z;
   cover = depth_test<N, kTest, kWrite>(t, tc, px, py, cover, z, old_z);
   if (kTest && xsimd::none(cover)) return;
   if constexpr (kExact) {
-    vfloat e[3];
+    lanes::vfloat e[3];
     packet_edge_values(te, px, py, e);
     shade_lanes<P, N, kFloat, kRef>(prog, attrs, tc, e, px, py, cover);
   } else {
