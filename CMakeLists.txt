@@ -43,6 +43,9 @@ option(RASTER_INSTALL "Install rules: raster-render, the libraries, headers, CMa
 # spills in the texture lookups) and the AVX-512VL forms of the 256-bit operations.
 # The images are the same bytes either way (checked for every scene and mode); the
 # env frame measured 8-25 % faster, toon and bump within noise.
+# 16 lanes measured 14-27 % faster per frame than 8 on Zen 5 (docs/performance.md),
+# the same bytes; 8 stays the default because xsimd 8.1's AVX-512 kernels need GNU
+# C++ (a consumer compiling with CMAKE_CXX_EXTENSIONS OFF cannot include them).
 set(RASTER_LANES 8 CACHE STRING "Lanes per packet: 8 (AVX2) or 16 (AVX-512)")
 set_property(CACHE RASTER_LANES PROPERTY STRINGS 8 16)
 if(NOT RASTER_LANES STREQUAL "8" AND NOT RASTER_LANES STREQUAL "16")
@@ -78,6 +81,7 @@ if(RASTER_ISA_FLAGS MATCHES "x86-64-v4")
 elseif(RASTER_LANES STREQUAL "16")
   message(FATAL_ERROR "RASTER_LANES=16 needs AVX-512 code (RASTER_NATIVE and RASTER_AVX512 on an AVX-512 host)")
 endif()
+
 message(STATUS "Packets: ${RASTER_LANES} lanes")
 
 include(cmake/ShaderlabTargets.cmake)
@@ -142,19 +146,25 @@ add_subdirectory(metrics)
 add_subdirectory(shading)
 add_subdirectory(scenes)
 shaderlab_install_package()
-# The 16-lane copy (raster-render-16), tested against the build's own width: the same
-# bytes (tests/CMakeLists.txt, lanes_same_bytes). It compiles raster, textures, shading
-# and scenes a second time, so only for the plain test build (not the sanitizer ones).
+# The other width's copy (raster-render-8 beside a 16-lane build, raster-render-16
+# beside an 8-lane one), tested against the build's own width: the same bytes
+# (tests/CMakeLists.txt, lanes_same_bytes). It compiles raster, textures, shading and
+# scenes a second time, so only for the plain test build (not the sanitizer ones).
 set(_lanes16_default OFF)
-if(RASTER_LANES16 AND RASTER_LANES STREQUAL "8" AND RASTER_BUILD_TESTS AND NOT RASTER_SANITIZE)
+if(RASTER_LANES16 AND RASTER_BUILD_TESTS AND NOT RASTER_SANITIZE)
   set(_lanes16_default ON)
 endif()
-option(RASTER_BUILD_LANES16 "Build raster-render-16 (16 lanes) and test it against the 8-lane build" ${_lanes16_default})
+option(RASTER_BUILD_LANES16 "Build raster-render at the other width (8 or 16 lanes) and test it against this build"
+       ${_lanes16_default})
 if(RASTER_BUILD_LANES16 AND NOT RASTER_LANES16)
   message(FATAL_ERROR "RASTER_BUILD_LANES16 needs AVX-512 code (RASTER_NATIVE and RASTER_AVX512 on an AVX-512 host)")
 endif()
+set(RASTER_OTHER_LANES 16)
+if(RASTER_LANES STREQUAL "16")
+  set(RASTER_OTHER_LANES 8)
+endif()
 if(RASTER_BUILD_LANES16)
-  shaderlab_lanes_copy(16 TARGETS raster textures shading scenes EXECUTABLES raster-render)
+  shaderlab_lanes_copy(${RASTER_OTHER_LANES} TARGETS raster textures shading scenes EXECUTABLES raster-render)
 endif()
 
 if(RASTER_BUILD_TESTS)

@@ -154,12 +154,12 @@ void BM_SkyboxFragmentScalar(benchmark::State& s) {
 void BM_SkyboxFragmentSimd(benchmark::State& s) {
   fragment_loop<shading::SkyboxProgram, lanes::vfloat>(s, sky_program(), 3, 3);
 }
-// SkyFaceProgram as the rasterizer calls it: 8-lane packets of 4x2 pixels in tile
+// SkyFaceProgram as the 8-lane rasterizer calls it: packets of 4x2 pixels in tile
 // order (64x64 tiles, 16x16 and 4x4 blocks, two packets per 4x4 block) over a
 // 512x512 view of face +X; arg = texels per pixel x 100 (100: the cube pass's 1:1,
 // 103: slightly minified, trilinear; 40: the main view's magnification).
 void BM_SkyFaceTiles(benchmark::State& state) {
-  static_assert(W == 8, "packets of 4x2 pixels");
+  using V = lanes::Float<8>;  // the 8-lane packets whatever the build width
   shading::SkyFaceProgram p;
   p.sky = &sky();
   p.sampler.filter = textures::Filter::kTrilinear;
@@ -176,12 +176,11 @@ void BM_SkyFaceTiles(benchmark::State& state) {
             for (int qy = by; qy < by + 16; qy += 2)
               for (int qx = bx; qx < bx + 16; qx += 4) {
                 for (int l = 0; l < 8; ++l) xs[l] = float(qx + kQuadX[l]) + 0.5f, ys[l] = float(qy + kQuadY[l]) + 0.5f;
-                const lanes::vfloat v[2] = {
-                    xsimd::fma(lanes::vfloat::load_aligned(xs), lanes::vfloat(k), lanes::vfloat(o)),
-                    xsimd::fma(lanes::vfloat::load_aligned(ys), lanes::vfloat(k), lanes::vfloat(o))};
-                const lanes::vfloat dx[2] = {lanes::vfloat(k), lanes::vfloat(0.f)};
-                const lanes::vfloat dy[2] = {lanes::vfloat(0.f), lanes::vfloat(k)};
-                const auto c = p.fragment<lanes::vfloat>(v, dx, dy);
+                const V v[2] = {xsimd::fma(V::load_aligned(xs), V(k), V(o)),
+                                xsimd::fma(V::load_aligned(ys), V(k), V(o))};
+                const V dx[2] = {V(k), V(0.f)};
+                const V dy[2] = {V(0.f), V(k)};
+                const auto c = p.fragment<V>(v, dx, dy);
                 acc += xsimd::hadd(c.r + c.g + c.b);
               }
     benchmark::DoNotOptimize(acc);

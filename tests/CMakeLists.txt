@@ -38,17 +38,18 @@ set_tests_properties(farm_test PROPERTIES LABELS scenes SKIP_RETURN_CODE 77 TIME
 add_test(NAME llvmpipe_scripts_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/llvmpipe_scripts_test.sh)
 set_tests_properties(llvmpipe_scripts_test PROPERTIES LABELS bench SKIP_RETURN_CODE 77 TIMEOUT 60)
 
-# The 16-lane raster-render (top CMakeLists.txt: RASTER_LANES16) renders the same bytes
-# as this build's 8-lane one: a short case list of every scene (tests/same_bytes.sh,
-# SAME_BYTES_QUICK) at 160x90, on 1 and 2 threads.
-if(TARGET raster-render-16)
-  # raster's unit tests at 16 lanes too (the packet layout, RefineTile, coverage,
-  # deferred shading, lines), as one test
-  shaderlab_lanes_copy(16 EXECUTABLES test_raster)
-  add_test(NAME raster_tests_16_lanes COMMAND test_raster-16)
-  set_tests_properties(raster_tests_16_lanes PROPERTIES LABELS raster)
-  add_test(NAME lanes_same_bytes
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/same_bytes.sh pair $<TARGET_FILE:raster-render> $<TARGET_FILE:raster-render-16>)
+# The raster-render of the other width (top CMakeLists.txt: RASTER_BUILD_LANES16, 16
+# lanes beside an 8-lane build, 8 beside a 16-lane one) renders the same bytes as this
+# build's: a short case list of every scene (tests/same_bytes.sh, SAME_BYTES_QUICK) at
+# 160x90, on 1 and 2 threads.
+if(TARGET raster-render-${RASTER_OTHER_LANES})
+  # raster's unit tests at the other width too (the packet layout, RefineTile,
+  # coverage, deferred shading, lines), as one test
+  shaderlab_lanes_copy(${RASTER_OTHER_LANES} EXECUTABLES test_raster)
+  add_test(NAME raster_tests_other_lanes COMMAND test_raster-${RASTER_OTHER_LANES})
+  set_tests_properties(raster_tests_other_lanes PROPERTIES LABELS raster)
+  add_test(NAME lanes_same_bytes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/same_bytes.sh pair $<TARGET_FILE:raster-render>
+                                         $<TARGET_FILE:raster-render-${RASTER_OTHER_LANES}>)
   set_tests_properties(lanes_same_bytes PROPERTIES LABELS scenes TIMEOUT 300
                        ENVIRONMENT "SAME_BYTES_QUICK=1;SIZE=160x90")
 endif()
